@@ -1,0 +1,6 @@
+file(GLOB ADASTAB_EXAMPLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src IN LISTS ADASTAB_EXAMPLE_SOURCES)
+  get_filename_component(stem ${src} NAME_WE)
+  add_executable(${stem} ${src})
+  target_link_libraries(${stem} PRIVATE adastab::adastab)
+endforeach()

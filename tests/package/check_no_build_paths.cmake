@@ -1,0 +1,13 @@
+# Fails if any installed text file mentions the build or source directory.
+file(GLOB_RECURSE files "${STAGE}/*.cmake" "${STAGE}/*.hpp")
+foreach(f IN LISTS files)
+  file(READ "${f}" content)
+  foreach(bad IN ITEMS "${FORBIDDEN}" "${FORBIDDEN2}")
+    string(FIND "${content}" "${bad}" pos)
+    if(NOT pos EQUAL -1)
+      message(FATAL_ERROR "installed file ${f} contains the path ${bad}")
+    endif()
+  endforeach()
+endforeach()
+list(LENGTH files n)
+message(STATUS "checked ${n} installed files: no build-tree paths")
