@@ -16,10 +16,9 @@ add_test(NAME package.no_build_paths
 set_tests_properties(package.no_build_paths PROPERTIES FIXTURES_REQUIRED adastab_installed)
 
 add_test(NAME package.consumer_configure
-  COMMAND ${CMAKE_COMMAND} -E rm -rf ${consumer_build}
   COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/consumer -B ${consumer_build}
           -DCMAKE_PREFIX_PATH=${stage} -DCMAKE_BUILD_TYPE=Release
-          -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
+          -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER} --fresh)
 set_tests_properties(package.consumer_configure PROPERTIES
   FIXTURES_REQUIRED adastab_installed FIXTURES_SETUP consumer_configured)
 
