@@ -1,0 +1,238 @@
+// adastab/control/adaptive_controller.hpp -- the one interface every
+// controller implements (the four adaptive methods of the thesis, Sec. 3.2-3.4
+// and Chapter 4, and every comparator).
+//
+// Per sampling instant t_i = i h the controller is fed a ControllerInput
+// (time, plant state measured or estimated, measured disturbance samples,
+// measured disturbance parameters gamma, optionally the measured running-cost
+// integral since the previous instant) and returns the control u(t_i) that is
+// held until t_{i+1} (zero-order hold).
+//
+// Contract enforced here for every controller (non-virtual interface):
+//  * update() checks the sizes of the input (DimensionError: a programming
+//    error that the caller can avoid) and never returns a non-finite control:
+//    a non-finite input or a non-finite computed control switches to the
+//    controller's defined fallback law, recorded in diagnostics();
+//  * the optional saturation limits are applied to every control;
+//  * the time of each update (and the worst so far) is measured;
+//  * after construction update() performs no heap allocation (every buffer,
+//    including the diagnostics, is sized by the constructor).
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "adastab/core/checks.hpp"
+#include "adastab/core/error.hpp"
+
+namespace adastab {
+
+/// Why a controller is not applying its nominal (adaptive) law.
+enum class FallbackReason {
+  None,                     ///< nominal law active
+  IdentificationNotReady,   ///< fewer than S_min disturbance samples (Alg. 3.1 steps 1-7)
+  NoDisturbanceModel,       ///< identification gave no usable model (rank-deficient window)
+  SolverFailed,             ///< a matrix-equation solve threw; the last valid law is kept
+  NonFiniteInput,           ///< state/disturbance/parameter sample not finite; last control held
+  NonFiniteControl,         ///< the computed control was not finite; fallback law applied
+  ExcitationTooLow,         ///< policy iteration: interval not informative enough (guard)
+  AssumptionViolated,       ///< e.g. the base control of Assumption 3.5 not stabilising
+};
+
+/// Human-readable name of a FallbackReason (static storage, no allocation).
+inline const char* to_string(FallbackReason r) noexcept {
+  switch (r) {
+    case FallbackReason::None: return "none";
+    case FallbackReason::IdentificationNotReady: return "identification not ready";
+    case FallbackReason::NoDisturbanceModel: return "no disturbance model";
+    case FallbackReason::SolverFailed: return "solver failed";
+    case FallbackReason::NonFiniteInput: return "non-finite input";
+    case FallbackReason::NonFiniteControl: return "non-finite control";
+    case FallbackReason::ExcitationTooLow: return "excitation too low";
+    case FallbackReason::AssumptionViolated: return "assumption violated";
+  }
+  return "unknown";
+}
+
+/// One sampling instant's measurements. Views, not copies: the referenced
+/// vectors must outlive the update() call. Pass contiguous vectors (VectorX,
+/// Map, a column block) so that binding performs no allocation.
+template <typename Scalar>
+struct ControllerInput {
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using View = Eigen::Ref<const Vector>;
+
+  ControllerInput(Scalar t, const View& x, const View& z = empty(), const View& g = empty(),
+                  Scalar cost = std::numeric_limits<Scalar>::quiet_NaN())
+      : time(t), state(x), disturbance(z), parameters(g), running_cost(cost) {}
+
+  Scalar time;        ///< t_i [s]
+  View state;         ///< x(t_i), measured or estimated (size state_size())
+  View disturbance;   ///< measured disturbance samples z_j(t_i) (size disturbance_size())
+  View parameters;    ///< measured disturbance parameters gamma_i (size parameter_size())
+  /// Measured integral of the running cost x'Qx + u'Ru over [t_{i-1}, t_i]
+  /// (policy iteration, Eq. (4.31)); NaN when not measured.
+  Scalar running_cost;
+
+  static const Vector& empty() {
+    static const Vector e;
+    return e;
+  }
+};
+
+/// What a controller reports after each update. Sized at construction.
+template <typename Scalar>
+struct ControllerDiagnostics {
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+
+  long long updates = 0;             ///< update() calls since construction / reset()
+  int ar_order = 0;                  ///< total identified disturbance-model order (0: none)
+  Vector ar_coefficients;            ///< capacity n_max per channel; head(ar_order) valid
+  Scalar spectral_radius = 0;        ///< rho(A_z) of the identified model (Eq. 3.37)
+  Scalar alpha = 1;                  ///< discrete (0,1] or continuous (<0) shift in use
+  Matrix state_gain;                 ///< K_x: u = -K_x x - K_z x_z (m x n)
+  Matrix disturbance_gain;           ///< K_z (m x n_z capacity); leftCols(ar_order) valid
+  bool fallback_active = false;      ///< nominal law not applied this update
+  FallbackReason fallback_reason = FallbackReason::None;
+  long long fallback_count = 0;      ///< updates that used a fallback
+  bool saturated = false;            ///< a saturation limit clipped the control
+  const char* phase = "";            ///< controller-specific mode (e.g. "learning", "holding")
+  double last_update_seconds = 0;    ///< wall time of the last update()
+  double worst_update_seconds = 0;   ///< worst wall time since construction / reset()
+};
+
+/// The interface. Derived classes implement compute_control() (the nominal
+/// law, which may itself select a fallback and say so through
+/// set_fallback()) and fallback_control() (the defined safe law).
+template <typename Scalar>
+class AdaptiveController {
+ public:
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  using Input = ControllerInput<Scalar>;
+  using Diagnostics = ControllerDiagnostics<Scalar>;
+
+  virtual ~AdaptiveController() = default;
+
+  Eigen::Index state_size() const noexcept { return n_; }
+  Eigen::Index input_size() const noexcept { return m_; }
+  Eigen::Index disturbance_size() const noexcept { return nd_; }
+  Eigen::Index parameter_size() const noexcept { return np_; }
+  /// Short name, e.g. "ArLqrInfinite".
+  virtual const char* name() const noexcept = 0;
+
+  /// Computes the control for this sampling instant; the returned reference
+  /// stays valid until the next update()/reset().
+  /// @throws DimensionError when a vector of `in` has the wrong size.
+  const Vector& update(const Input& in) {
+    const auto start = std::chrono::steady_clock::now();
+    check_sizes(in);
+    diag_.fallback_active = false;
+    diag_.fallback_reason = FallbackReason::None;
+    diag_.saturated = false;
+    const bool finite = std::isfinite(static_cast<double>(in.time)) && in.state.allFinite() &&
+                        in.disturbance.allFinite() && in.parameters.allFinite();
+    if (!finite) {
+      // No law can be evaluated on a NaN state: hold the last control.
+      set_fallback(FallbackReason::NonFiniteInput);
+      u_ = u_last_;
+    } else {
+      compute_control(in, u_);
+      if (!u_.allFinite()) {
+        set_fallback(FallbackReason::NonFiniteControl);
+        fallback_control(in, u_);
+        if (!u_.allFinite()) u_.setZero();
+      }
+    }
+    apply_saturation();
+    u_last_ = u_;
+    ++diag_.updates;
+    if (diag_.fallback_active) ++diag_.fallback_count;
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    diag_.last_update_seconds = dt;
+    if (dt > diag_.worst_update_seconds) diag_.worst_update_seconds = dt;
+    return u_;
+  }
+
+  /// Returns the controller to its state after construction.
+  void reset() {
+    u_.setZero();
+    u_last_.setZero();
+    diag_.updates = 0;
+    diag_.fallback_count = 0;
+    diag_.fallback_active = false;
+    diag_.fallback_reason = FallbackReason::None;
+    diag_.worst_update_seconds = 0;
+    diag_.last_update_seconds = 0;
+    do_reset();
+  }
+
+  const Diagnostics& diagnostics() const noexcept { return diag_; }
+  /// The control returned by the last update().
+  const Vector& control() const noexcept { return u_; }
+
+  /// Box limits lower <= u <= upper applied to every control (componentwise).
+  /// @throws DimensionError on wrong sizes, InvalidArgument when lower > upper
+  /// or an entry is NaN.
+  void set_saturation(const Eigen::Ref<const Vector>& lower, const Eigen::Ref<const Vector>& upper) {
+    require_size("lower", lower, m_, 1);
+    require_size("upper", upper, m_, 1);
+    if (lower.hasNaN()) throw InvalidArgument("lower", "must not contain NaN");
+    if (upper.hasNaN()) throw InvalidArgument("upper", "must not contain NaN");
+    if ((lower.array() > upper.array()).any()) throw InvalidArgument("lower", "must be <= upper componentwise");
+    lower_ = lower;
+    upper_ = upper;
+    saturate_ = true;
+  }
+  void clear_saturation() noexcept { saturate_ = false; }
+
+ protected:
+  AdaptiveController(Eigen::Index n, Eigen::Index m, Eigen::Index n_disturbances, Eigen::Index n_parameters)
+      : n_(n), m_(m), nd_(n_disturbances), np_(n_parameters),
+        u_(Vector::Zero(m)), u_last_(Vector::Zero(m)) {
+    diag_.state_gain = Matrix::Zero(m, n);
+  }
+
+  /// The nominal law: write u (size m). May call set_fallback() and write the
+  /// fallback law instead. Must not allocate after construction.
+  virtual void compute_control(const Input& in, Eigen::Ref<Vector> u) = 0;
+  /// The defined safe law (plant LQR, passive u0*, K0, ...).
+  virtual void fallback_control(const Input& in, Eigen::Ref<Vector> u) = 0;
+  /// Controller-specific part of reset().
+  virtual void do_reset() {}
+
+  void set_fallback(FallbackReason r) noexcept {
+    diag_.fallback_active = true;
+    diag_.fallback_reason = r;
+  }
+  Diagnostics& mutable_diagnostics() noexcept { return diag_; }
+  const Vector& last_control() const noexcept { return u_last_; }
+
+ private:
+  void check_sizes(const Input& in) const {
+    require_size("in.state", in.state, n_, 1);
+    require_size("in.disturbance", in.disturbance, nd_, 1);
+    require_size("in.parameters", in.parameters, np_, 1);
+  }
+  void apply_saturation() noexcept {
+    if (!saturate_) return;
+    for (Eigen::Index j = 0; j < m_; ++j) {
+      const Scalar c = std::min(std::max(u_(j), lower_(j)), upper_(j));
+      if (c != u_(j)) diag_.saturated = true;
+      u_(j) = c;
+    }
+  }
+
+  Eigen::Index n_, m_, nd_, np_;
+  Vector u_, u_last_;
+  Vector lower_, upper_;
+  bool saturate_ = false;
+  Diagnostics diag_;
+};
+
+}  // namespace adastab
