@@ -7,3 +7,12 @@ foreach(src IN LISTS ADASTAB_BENCH_SOURCES)
   target_link_libraries(${stem} PRIVATE adastab::adastab benchmark::benchmark_main)
   target_include_directories(${stem} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 endforeach()
+
+# adastab_bench: every controller update benchmark in one executable, named
+# <Controller>/<Structured|Naive>/<n>/<m>/<n_z>[/<i_T>] so scripts can filter.
+file(GLOB ADASTAB_CONTROLLER_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/controllers/*.cpp)
+if(ADASTAB_CONTROLLER_BENCH_SOURCES)
+  add_executable(adastab_bench ${ADASTAB_CONTROLLER_BENCH_SOURCES})
+  target_link_libraries(adastab_bench PRIVATE adastab::adastab benchmark::benchmark_main)
+  target_include_directories(adastab_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+endif()
