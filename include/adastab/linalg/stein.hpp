@@ -1,0 +1,69 @@
+// adastab/linalg/stein.hpp -- discrete-time Lyapunov (Stein) equation.
+//
+//   solve_stein(A, Q):  A' X A - X + Q = 0      (A n x n, Q = Q' n x n)
+//
+// Algorithm: the Bartels-Stewart sweep for the discrete form, as in Barraud,
+// "A numerical algorithm to solve A'XA - X = Q", IEEE TAC 22(5), 1977, and
+// Kitagawa, "An algorithm for solving the matrix equation X = F X F' + S",
+// Int. J. Control 25(5), 1977: written as X - A' X A = Q it is the
+// Stein-Sylvester equation of sylvester.hpp with operands (A', A). Only the
+// Schur form of A is computed; that of A' is its reversal
+// (RealSchurFactor::transposed()). The result is symmetrised, (X + X') / 2.
+//
+// Uniqueness: the operator X -> X - A' X A is singular iff lambda_i(A)
+// lambda_j(A) = 1 for some i, j (an eigenvalue on the unit circle, or a pair
+// mirrored across it); checked with |1 - lambda_i lambda_j| <= 100 eps (1 +
+// ||A||_F^2) and by a pivot test on each small diagonal block system. A Schur
+// stable A (spectral radius < 1) gives a unique X, positive semidefinite when
+// Q is.
+//
+// Preconditions: A square and non-empty, Q n x n and symmetric (relative
+// tolerance sqrt(eps) in the Frobenius norm), all entries finite.
+// @throws adastab::InvalidArgument   "A" or "Q" has a NaN/Inf entry, or "Q" is not symmetric.
+// @throws adastab::DimensionError    "A" not square/empty, or "Q" not n x n.
+// @throws adastab::NotWellPosedError "A": lambda_i lambda_j ~ 1 (no unique solution).
+// @throws adastab::NumericalError    the Schur factorisation of A did not converge.
+#pragma once
+
+#include <Eigen/Dense>
+#include <type_traits>
+
+#include "adastab/core/checks.hpp"
+#include "adastab/core/error.hpp"
+#include "adastab/linalg/schur.hpp"
+#include "adastab/linalg/sylvester.hpp"
+
+namespace adastab {
+namespace linalg {
+
+/// Solves A' X A - X + Q = 0 reusing the Schur form of A.
+template <typename Scalar, typename DQ>
+detail::DenseMatrix<Scalar> solve_stein(const RealSchurFactor<Scalar>& A, const Eigen::MatrixBase<DQ>& Q) {
+  static_assert(std::is_same<typename DQ::Scalar, Scalar>::value, "Q must have the factor's Scalar");
+  require_finite("Q", Q);
+  require_size("Q", Q, A.size(), A.size());
+  require_symmetric("Q", Q);
+  static const detail::EquationInfo info{"A", "A' X A - X + Q = 0", "A", "A"};
+  const RealSchurFactor<Scalar> At = A.transposed();
+  detail::DenseMatrix<Scalar> X =
+      detail::bartels_stewart(At, A, Q, detail::SpectrumCondition::product_one, info);
+  return (X + X.transpose()) / Scalar(2);
+}
+
+/// Solves A' X A - X + Q = 0.
+template <typename DA, typename DQ>
+detail::DenseMatrix<typename DA::Scalar> solve_stein(const Eigen::MatrixBase<DA>& A,
+                                                     const Eigen::MatrixBase<DQ>& Q) {
+  using Scalar = typename DA::Scalar;
+  static_assert(std::is_same<typename DQ::Scalar, Scalar>::value, "A and Q must have the same Scalar");
+  require_finite("A", A);
+  require_square("A", A);
+  require_finite("Q", Q);
+  require_size("Q", Q, A.rows(), A.rows());
+  require_symmetric("Q", Q);  // before the O(n^3) factorisation
+  const RealSchurFactor<Scalar> fa(A, "A");
+  return solve_stein(fa, Q);
+}
+
+}  // namespace linalg
+}  // namespace adastab
