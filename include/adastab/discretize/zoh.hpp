@@ -1,0 +1,289 @@
+// adastab/discretize/zoh.hpp -- zero-order-hold discretisation (thesis Eq. (3.22))
+// and the exact discretisation of a continuous quadratic cost, both by one
+// block matrix exponential (Van Loan 1978).
+//
+// Equations solved
+// ----------------
+//  * zoh(A, B, h), zoh(A, B, Bz, h): for x' = A x + B u + Bz z with u, z held
+//    constant over [kh, (k+1)h), Eq. (3.21)-(3.22):
+//        Ad  = e^{A h},
+//        Bd  = (int_0^h e^{A t} dt) B,
+//        Bzd = (int_0^h e^{A t} dt) Bz.
+//  * zoh_cost(A, B, Q, R, h), zoh_cost(A, B, Q, R, N, h): the cost of one sample
+//    with u held constant,
+//        int_0^h (x'Q x + 2 x'N u + u'R u) dt = [x_k; u_k]' [[Qd, Nd], [Nd', Rd]] [x_k; u_k],
+//    i.e. with F = [[A, B], [0, 0]] and W = [[Q, N], [N', R]],
+//        Wd = int_0^h e^{F't} W e^{F t} dt.
+//
+// Algorithm
+// ---------
+//  C. F. Van Loan, "Computing integrals involving the matrix exponential",
+//  IEEE Trans. Automatic Control 23(3):395-404, 1978:
+//    expm(h [[A, B, Bz], [0, 0, 0], [0, 0, 0]]) = [[Ad, Bd, Bzd], [0, I, 0], [0, 0, I]],
+//    expm(h [[-F', W], [0, F]])                 = [[*, G12], [0, G22]],
+//        G22 = e^{F h} = [[Ad, Bd], [0, I]],  Wd = G22' G12 (then symmetrised).
+//  The exponential is Eigen's scaling-and-squaring Pade method
+//  (unsupported/Eigen/MatrixFunctions, Higham 2005). A^-1 is never formed, so
+//  a singular A (rigid-body modes, integrators) is handled exactly.
+//
+//  Balancing: Eigen chooses the number of squarings from the 1-norm of the
+//  whole block matrix, so an input matrix (or weight) much larger than h A
+//  would cause needless squarings ("overscaling") and lose accuracy in Ad.
+//  The input columns (and W) are therefore scaled by a power of two before the
+//  exponential and unscaled afterwards; with powers of two this similarity
+//  transformation is exact in floating point.
+//
+//  Accuracy / limits: the block exponential is backward stable in the sense of
+//  the Pade method. For the cost, G12 contains e^{-A' h}; for a very stiff A
+//  (||A h|| >> 1 with strongly damped modes) e^{-A'h} grows like e^{|lambda| h}
+//  and Wd = G22' G12 loses relative accuracy through cancellation. This does
+//  not arise for structural models sampled at the usual rates (||A h|| = O(1)).
+//
+// Preconditions (checked; argument names as in the signatures)
+// ------------------------------------------------------------
+//  h finite and > 0; A square, non-empty; B (and Bz) with A.rows() rows (zero
+//  columns are allowed); Q n x n, R m x m, N n x m; every entry finite; Q and
+//  R symmetric (relative tolerance sqrt(eps) in the Frobenius norm, see
+//  core/checks.hpp). Definiteness of Q, R is not required for the
+//  discretisation (Wd inherits the inertia of W where W is semidefinite).
+//
+// @throws adastab::DimensionError   A not square / empty, non-conforming B, Bz, Q, R, N.
+// @throws adastab::InvalidArgument  h not finite or <= 0, a non-finite entry,
+//                                   Q or R not symmetric.
+#pragma once
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <type_traits>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "adastab/core/checks.hpp"
+#include "adastab/core/error.hpp"
+
+namespace adastab {
+namespace discretize {
+
+/// Result of zoh(): x(k+1) = Ad x(k) + Bd u(k) + Bzd z(k). Bzd is empty
+/// (n x 0) when no disturbance input was given.
+template <typename Scalar>
+struct ZohResult {
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  Matrix Ad;
+  Matrix Bd;
+  Matrix Bzd;
+};
+
+/// Result of zoh_cost(): the discrete model and the exactly discretised cost
+/// sum_k x'Qd x + 2 x'Nd u + u'Rd u (Qd, Rd symmetric).
+template <typename Scalar>
+struct ZohCostResult {
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  Matrix Ad;
+  Matrix Bd;
+  Matrix Qd;
+  Matrix Nd;
+  Matrix Rd;
+};
+
+namespace detail {
+
+template <typename Scalar>
+using DynMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+
+/// Power of two p = 2^e (e <= 0) such that p * value <= target; 1 when value
+/// is already <= target or zero. Multiplying by p is exact in floating point.
+template <typename Scalar>
+Scalar pow2_downscale(Scalar value, Scalar target) {
+  using std::ceil;
+  using std::log2;
+  if (!(value > target) || !(target > Scalar(0))) return Scalar(1);
+  const int e = static_cast<int>(ceil(log2(value / target)));
+  return std::ldexp(Scalar(1), -e);
+}
+
+template <typename Scalar>
+Scalar l1_norm(const DynMatrix<Scalar>& m) {
+  if (m.size() == 0) return Scalar(0);
+  return m.cwiseAbs().colwise().sum().maxCoeff();
+}
+
+template <typename DerivedA>
+void check_state_matrix(const Eigen::MatrixBase<DerivedA>& A) {
+  require_square("A", A);
+  require_finite("A", A);
+}
+
+template <typename DerivedX>
+void check_input_matrix(const char* name, const Eigen::MatrixBase<DerivedX>& X, Eigen::Index n) {
+  if (X.rows() != n)
+    throw DimensionError(name, "must have " + std::to_string(n) + " rows (A is " +
+                                   ::adastab::detail::dims(n, n) + ", " + name + " is " +
+                                   ::adastab::detail::dims(X.rows(), X.cols()) + ")");
+  require_finite(name, X);
+}
+
+/// Core of zoh(): one block exponential for the stacked inputs [B, Bz].
+template <typename Scalar>
+void zoh_impl(const DynMatrix<Scalar>& A, const DynMatrix<Scalar>& inputs, Scalar h,
+              DynMatrix<Scalar>& Ad, DynMatrix<Scalar>& Gd) {
+  const Eigen::Index n = A.rows();
+  const Eigen::Index m = inputs.cols();
+  // Scale the input block so that its 1-norm does not exceed that of A (or 1/h
+  // when A = 0): avoids overscaling in the Pade squaring count.
+  const Scalar normA = l1_norm(A);
+  const Scalar target = normA > Scalar(0) ? normA : Scalar(1) / h;
+  const Scalar s = pow2_downscale(l1_norm(inputs), target);
+
+  DynMatrix<Scalar> M = DynMatrix<Scalar>::Zero(n + m, n + m);
+  M.topLeftCorner(n, n) = h * A;
+  M.topRightCorner(n, m) = (h * s) * inputs;
+  const DynMatrix<Scalar> E = M.exp();
+  Ad = E.topLeftCorner(n, n);
+  Gd = E.topRightCorner(n, m) / s;
+}
+
+}  // namespace detail
+
+/// Zero-order-hold discretisation, Eq. (3.22): Ad = e^{Ah}, Bd = int_0^h e^{At} dt B,
+/// by one block exponential (Van Loan 1978); never through A^-1.
+/// @throws DimensionError, InvalidArgument (see the header comment).
+template <typename DerivedA, typename DerivedB>
+ZohResult<typename DerivedA::Scalar> zoh(const Eigen::MatrixBase<DerivedA>& A,
+                                         const Eigen::MatrixBase<DerivedB>& B,
+                                         typename DerivedA::Scalar h) {
+  using Scalar = typename DerivedA::Scalar;
+  static_assert(std::is_same<Scalar, typename DerivedB::Scalar>::value,
+                "zoh: A and B must have the same Scalar type");
+  require_positive("h", h);
+  detail::check_state_matrix(A);
+  detail::check_input_matrix("B", B, A.rows());
+
+  ZohResult<Scalar> r;
+  detail::zoh_impl<Scalar>(A, B, h, r.Ad, r.Bd);
+  r.Bzd.resize(A.rows(), 0);
+  return r;
+}
+
+/// Zero-order-hold discretisation with a disturbance input, Eq. (3.22):
+/// also Bzd = int_0^h e^{At} dt Bz. B and Bz are the inputs of the same block
+/// exponential. @throws DimensionError, InvalidArgument.
+template <typename DerivedA, typename DerivedB, typename DerivedBz>
+ZohResult<typename DerivedA::Scalar> zoh(const Eigen::MatrixBase<DerivedA>& A,
+                                         const Eigen::MatrixBase<DerivedB>& B,
+                                         const Eigen::MatrixBase<DerivedBz>& Bz,
+                                         typename DerivedA::Scalar h) {
+  using Scalar = typename DerivedA::Scalar;
+  using Matrix = detail::DynMatrix<Scalar>;
+  static_assert(std::is_same<Scalar, typename DerivedB::Scalar>::value &&
+                    std::is_same<Scalar, typename DerivedBz::Scalar>::value,
+                "zoh: A, B and Bz must have the same Scalar type");
+  require_positive("h", h);
+  detail::check_state_matrix(A);
+  detail::check_input_matrix("B", B, A.rows());
+  detail::check_input_matrix("Bz", Bz, A.rows());
+
+  const Eigen::Index n = A.rows(), m = B.cols(), mz = Bz.cols();
+  // Balance B and Bz separately (their units may differ by orders of magnitude).
+  const Matrix Bm = B, Bzm = Bz, Am = A;
+  const Scalar normA = detail::l1_norm(Am);
+  const Scalar target = normA > Scalar(0) ? normA : Scalar(1) / h;
+  const Scalar sb = detail::pow2_downscale(detail::l1_norm(Bm), target);
+  const Scalar sz = detail::pow2_downscale(detail::l1_norm(Bzm), target);
+  Matrix inputs(n, m + mz);
+  inputs << sb * Bm, sz * Bzm;
+
+  ZohResult<Scalar> r;
+  Matrix Gd;
+  detail::zoh_impl<Scalar>(Am, inputs, h, r.Ad, Gd);
+  r.Bd = Gd.leftCols(m) / sb;
+  r.Bzd = Gd.rightCols(mz) / sz;
+  return r;
+}
+
+/// Exact discretisation of the continuous cost int_0^h (x'Qx + 2x'Nu + u'Ru) dt
+/// under zero-order hold (Van Loan 1978, Theorem 1):
+/// expm(h [[-F', W], [0, F]]) = [[*, G12], [0, G22]], Wd = G22' G12,
+/// F = [[A, B], [0, 0]], W = [[Q, N], [N', R]]; Qd = Wd(0:n, 0:n),
+/// Nd = Wd(0:n, n:), Rd = Wd(n:, n:). Also returns Ad, Bd (from G22).
+/// @throws DimensionError, InvalidArgument (see the header comment).
+template <typename DerivedA, typename DerivedB, typename DerivedQ, typename DerivedR,
+          typename DerivedN>
+ZohCostResult<typename DerivedA::Scalar> zoh_cost(const Eigen::MatrixBase<DerivedA>& A,
+                                                  const Eigen::MatrixBase<DerivedB>& B,
+                                                  const Eigen::MatrixBase<DerivedQ>& Q,
+                                                  const Eigen::MatrixBase<DerivedR>& R,
+                                                  const Eigen::MatrixBase<DerivedN>& N,
+                                                  typename DerivedA::Scalar h) {
+  using Scalar = typename DerivedA::Scalar;
+  using Matrix = detail::DynMatrix<Scalar>;
+  static_assert(std::is_same<Scalar, typename DerivedB::Scalar>::value &&
+                    std::is_same<Scalar, typename DerivedQ::Scalar>::value &&
+                    std::is_same<Scalar, typename DerivedR::Scalar>::value &&
+                    std::is_same<Scalar, typename DerivedN::Scalar>::value,
+                "zoh_cost: A, B, Q, R and N must have the same Scalar type");
+  require_positive("h", h);
+  detail::check_state_matrix(A);
+  detail::check_input_matrix("B", B, A.rows());
+  const Eigen::Index n = A.rows(), m = B.cols(), p = n + m;
+  require_size("Q", Q, n, n);
+  require_finite("Q", Q);
+  require_symmetric("Q", Q);
+  require_size("R", R, m, m);
+  require_finite("R", R);
+  require_symmetric("R", R);
+  require_size("N", N, n, m);
+  require_finite("N", N);
+
+  const Matrix Am = A, Bm = B;
+  // Balancing by exact powers of two (see header): input columns scaled by sb
+  // (F_s = D^-1 F D, D = diag(I, sb I), W_s = D W D), then the weight by sw
+  // (G12 scales linearly with W). Wd = D^-1 (Wd_s / sw) D^-1.
+  const Scalar normA = detail::l1_norm(Am);
+  const Scalar target = normA > Scalar(0) ? normA : Scalar(1) / h;
+  const Scalar sb = detail::pow2_downscale(detail::l1_norm(Bm), target);
+
+  Matrix F = Matrix::Zero(p, p);
+  F.topLeftCorner(n, n) = Am;
+  F.topRightCorner(n, m) = sb * Bm;
+  Matrix W(p, p);
+  W.topLeftCorner(n, n) = (Q + Q.transpose()) / Scalar(2);
+  W.topRightCorner(n, m) = sb * N;
+  W.bottomLeftCorner(m, n) = sb * N.transpose();
+  W.bottomRightCorner(m, m) = (sb * sb) * (R + R.transpose()) / Scalar(2);
+  const Scalar normF = detail::l1_norm(F);
+  const Scalar sw = detail::pow2_downscale(detail::l1_norm(W), normF > Scalar(0) ? normF : Scalar(1) / h);
+  W *= sw;
+
+  Matrix M = Matrix::Zero(2 * p, 2 * p);
+  M.topLeftCorner(p, p) = -h * F.transpose();
+  M.topRightCorner(p, p) = h * W;
+  M.bottomRightCorner(p, p) = h * F;
+  const Matrix E = M.exp();
+  const Matrix G22 = E.bottomRightCorner(p, p);
+  const Matrix G12 = E.topRightCorner(p, p);
+  Matrix Wd = G22.transpose() * G12;
+  Wd = (Wd + Wd.transpose()).eval() / (Scalar(2) * sw);
+
+  ZohCostResult<Scalar> r;
+  r.Ad = G22.topLeftCorner(n, n);
+  r.Bd = G22.topRightCorner(n, m) / sb;
+  r.Qd = Wd.topLeftCorner(n, n);
+  r.Nd = Wd.topRightCorner(n, m) / sb;
+  r.Rd = Wd.bottomRightCorner(m, m) / (sb * sb);
+  return r;
+}
+
+/// zoh_cost without a cross term (N = 0). @throws DimensionError, InvalidArgument.
+template <typename DerivedA, typename DerivedB, typename DerivedQ, typename DerivedR>
+ZohCostResult<typename DerivedA::Scalar> zoh_cost(const Eigen::MatrixBase<DerivedA>& A,
+                                                  const Eigen::MatrixBase<DerivedB>& B,
+                                                  const Eigen::MatrixBase<DerivedQ>& Q,
+                                                  const Eigen::MatrixBase<DerivedR>& R,
+                                                  typename DerivedA::Scalar h) {
+  using Scalar = typename DerivedA::Scalar;
+  const detail::DynMatrix<Scalar> N = detail::DynMatrix<Scalar>::Zero(A.rows(), B.cols());
+  return zoh_cost(A, B, Q, R, N, h);
+}
+
+}  // namespace discretize
+}  // namespace adastab
