@@ -34,7 +34,11 @@
 //  answer does not depend on the input units; if A = 0, to unit norm), then
 //    rank deficient  <=>  sigma_min([A - lambda I, B_s]) <= tol * s,
 //    s = max(||A||_F, ||B_s||_F),
-//  sigma_min the n-th singular value (complex JacobiSVD). Eigenvalues near the
+//  sigma_min the n-th singular value. It is first bounded from below cheaply
+//  through the Hermitian eigenvalues of M M^H with a rigorous roundoff margin;
+//  only when that certificate is inconclusive (sigma_min within roughly
+//  sqrt(32 (n+m)) times the threshold) is the complex JacobiSVD of M computed,
+//  so the decision is that of the SVD. Eigenvalues near the
 //  stability boundary count as unstable ("matter"):
 //    Discrete:   |lambda| >= 1 - tol * max(1, ||A||_F),
 //    Continuous: Re lambda >= -tol * max(1, ||A||_F).
@@ -45,7 +49,8 @@
 //  towards "not stabilisable" for modes that are uncontrollable within roundoff
 //  and within sqrt(eps) of the boundary; a caller that knows better passes tol.
 //  One PBH rank test is done per eigenvalue (one of each complex-conjugate
-//  pair): O(n^3 (n + m)) for controllability, only over the (marginally)
+//  pair), each an O(n^3) Hermitian eigenvalue solve (plus an SVD when close
+//  to the threshold): O(n^4) for controllability, only over the (marginally)
 //  unstable eigenvalues for stabilisability.
 //
 // Preconditions: A square, non-empty, finite; B with n rows / C with n columns,
@@ -128,8 +133,20 @@ bool pbh_full_rank(const RealMatrix<Real>& A, const RealMatrix<Real>& B, bool on
   const Real margin = tol * std::max(Real(1), normA);
 
   const auto lambdas = eigenvalues<Real>(A);
+  // Cheap certificate first: sigma_min^2 = lambda_min(M M^H), with
+  // M M^H = A A' - conj(lambda) A - lambda A' + |lambda|^2 I + Bs Bs' (the real
+  // products formed once, O(n^2) per eigenvalue, then a Hermitian eigenvalue
+  // solve). Its absolute error is bounded by delta (roundoff of the Gram
+  // matrix and of the symmetric eigensolver); when lambda_min - delta clears
+  // threshold^2 the rank is certainly full. Otherwise (a rank decision close
+  // to the threshold) the singular value is computed accurately by a complex
+  // JacobiSVD of M itself.
+  const RealMatrix<Real> AAt = A * A.transpose();
+  const RealMatrix<Real> BBt = Bs * Bs.transpose();
+  const RealMatrix<Real> AAtBBt = AAt + BBt;
+  const Real eps = std::numeric_limits<Real>::epsilon();
+  ComplexMatrix<Real> G(n, n);
   ComplexMatrix<Real> M(n, n + m);
-  M.rightCols(m) = Bs.template cast<Complex>();
   for (Eigen::Index i = 0; i < lambdas.size(); ++i) {
     const Complex lambda = lambdas(i);
     if (lambda.imag() < Real(0)) continue;  // conjugate pair: same singular values
@@ -138,8 +155,17 @@ bool pbh_full_rank(const RealMatrix<Real>& A, const RealMatrix<Real>& B, bool on
                                                           : lambda.real() >= -margin;
       if (!matters) continue;
     }
+    const Real size_bound = normA + std::abs(lambda) + Bs.norm();
+    const Real delta = Real(32) * Real(n + m) * eps * size_bound * size_bound;
+    G = AAtBBt.template cast<Complex>() - std::conj(lambda) * A.template cast<Complex>() -
+        lambda * A.transpose().template cast<Complex>();
+    G.diagonal().array() += Complex(std::norm(lambda), Real(0));
+    Eigen::SelfAdjointEigenSolver<ComplexMatrix<Real>> es(G, Eigen::EigenvaluesOnly);
+    if (es.info() == Eigen::Success && es.eigenvalues()(0) - delta > threshold * threshold) continue;
+
     M.leftCols(n) = A.template cast<Complex>();
     M.leftCols(n).diagonal().array() -= lambda;
+    M.rightCols(m) = Bs.template cast<Complex>();
     Eigen::JacobiSVD<ComplexMatrix<Real>> svd(M);  // singular values only
     const Real sigma_min = svd.singularValues()(n - 1);
     if (!(sigma_min > threshold)) return false;
