@@ -267,6 +267,31 @@ TEST(LyapunovSwitching, BeamUnderMovingLoadStructuredMatchesNaive) {
   EXPECT_EQ(cs.alpha_cache_misses(), 0);
 }
 
+// F unchanged between updates (a sinusoid at a fixed frequency): the Schur
+// form of F and P12 are reused; the law must equal a fresh computation.
+TEST(LyapunovSwitching, ReuseWhenModelMatrixIsUnchangedIsExact) {
+  std::mt19937 rng(31);
+  const Plant p = random_plant(4, 3, 1, rng);
+  auto model = std::make_shared<adastab::identify::SinusoidModel<double>>();
+  Opts on;
+  on.path = LyapunovSwitchingPath::Naive;
+  Ctrl c(p.A, p.B, p.Bz, p.u_min, p.u_max, p.Q, p.u0, model);
+  Ctrl cn(p.A, p.B, p.Bz, p.u_min, p.u_max, p.Q, p.u0, model, on);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (int k = 0; k < 30; ++k) {
+    const Vec x = adastab::test::random_gaussian(8, 1, rng);
+    Vec g(3);
+    g << (k < 15 ? 2.0 : 3.0), 1.0 + uni(rng), 6.0 * uni(rng);  // frequency changes once
+    c.update({0.0, x, Vec(), g});
+    cn.update({0.0, x, Vec(), g});
+    Ctrl fresh(p.A, p.B, p.Bz, p.u_min, p.u_max, p.Q, p.u0, model);
+    fresh.update({0.0, x, Vec(), g});
+    EXPECT_LT(rel_diff(c.switching_function(), fresh.switching_function()), 1e-14);
+    EXPECT_LT(rel_diff(c.switching_function(), cn.switching_function()), 1e-9);
+    EXPECT_EQ(c.control(), fresh.control());
+  }
+}
+
 // ---------------------------------------------------------------------------
 // Theorem 3.5: the switching law never does worse than u0 over the Lyapunov
 // cost. Exact simulation of the alpha-shifted system (3.80) with the law
@@ -705,6 +730,11 @@ TEST(LyapunovSwitching, StructuredUpdateDoesNotAllocate) {
   const Plant pb = beam();
   auto load = std::make_shared<adastab::identify::MovingLoadModel<double>>(5, 120.0, 1.38e3, -5000 * 9.81);
   Ctrl cb(pb.A, pb.B, pb.Bz, pb.u_min, pb.u_max, pb.Q, pb.u0, load);
+  auto sine = std::make_shared<adastab::identify::SinusoidModel<double>>();
+  Plant ps = p;
+  ps.Bz = p.Bz.leftCols(1);
+  Ctrl csin(ps.A, ps.B, ps.Bz, ps.u_min, ps.u_max, ps.Q, ps.u0, sine);  // reuse path (fixed w)
+  Vec gsin(3);
   // Inputs prepared outside the counted scope.
   const int N = 4000;
   Mat xs = adastab::test::random_gaussian(10, N, rng);
@@ -723,6 +753,8 @@ TEST(LyapunovSwitching, StructuredUpdateDoesNotAllocate) {
       if (c.diagnostics().fallback_active) ++fallbacks;
       gb << 0.03 * k, 12.0 + 0.001 * k;
       cb.update({0.01 * k, xs.col(k), Ctrl::Input::empty(), gb});
+      gsin << (k < N / 2 ? 1.5 : 2.5), 1.0, 0.01 * k;
+      csin.update({0.01 * k, xs.col(k), Ctrl::Input::empty(), gsin});
     }
     EXPECT_EQ(scope.allocations(), 0);
   }
@@ -748,7 +780,6 @@ TEST(LyapunovSwitching, DocumentationExample) {
   auto load = std::make_shared<identify::MovingLoadModel<double>>(5, 120.0, 1.38e3, -5000 * 9.81);
   Eigen::VectorXd c_min = Eigen::VectorXd::Constant(4, 8e3), c_max = Eigen::VectorXd::Constant(4, 8e5);
   Eigen::MatrixXd Q = Eigen::MatrixXd::Zero(10, 10);
-  Q.topLeftCorner(5, 5).setConstant(0.0);
   Q.topLeftCorner(5, 5).diagonal().setConstant(2.0 / 120.0);  // Eq. (5.79)
   LyapunovSwitchingOptions<double> opt;
   opt.alpha_margin = 0.05;                                    // alpha = -0.05 1/s for this load model

@@ -325,6 +325,8 @@ class LyapunovSwitching final : public AdaptiveController<Scalar> {
       schur_ = Eigen::RealSchur<Matrix>(nz_);
       rb_.resize(nz_ + 1);
       CW_ = Matrix::Zero(nd_, nz_);
+      F_prev_ = Matrix::Zero(nz_, nz_);
+      Cz_prev_ = Matrix::Zero(nd_, nz_);
       Z_ = Matrix::Zero(n, nz_);
       wz_ = Vector::Zero(nz_);
       zz_ = Vector::Zero(n);
@@ -432,6 +434,8 @@ class LyapunovSwitching final : public AdaptiveController<Scalar> {
     abscissa_ = Scalar(0);
     radius_ = Scalar(0);
     last_used_model_ = false;
+    have_small_ = false;
+    have_Z_ = false;
     auto& d = this->mutable_diagnostics();
     d.alpha = alpha0_;
     d.ar_order = 0;
@@ -445,6 +449,7 @@ class LyapunovSwitching final : public AdaptiveController<Scalar> {
     Matrix P11;  // n x n
     Matrix K1;   // V' P11 B_z (n x n_d)
     long long stamp = 0;
+    long long generation = 0;  // bumped when P11 is (re)computed
     bool valid = false;
   };
 
@@ -532,6 +537,7 @@ class LyapunovSwitching final : public AdaptiveController<Scalar> {
     sl.alpha = alpha;
     sl.valid = true;
     sl.stamp = ++clock_;
+    ++sl.generation;
     return true;
   }
 
@@ -592,14 +598,55 @@ class LyapunovSwitching final : public AdaptiveController<Scalar> {
     }
     if (!F_.allFinite() || !Cz_.allFinite() || !xz_.allFinite()) return false;
     // Small side: F = W R W' (spectrum for alpha, Schur form for the sweep).
-    schur_.compute(F_, /*computeU=*/true);
-    if (schur_.info() != Eigen::Success) return false;
+    // Reused when F is bitwise unchanged (e.g. SinusoidModel at a fixed
+    // frequency, a load at constant speed): exact, not an approximation.
+    const bool same_F = have_small_ && F_ == F_prev_;
+    if (!same_F) {
+      have_small_ = false;
+      have_Z_ = false;
+      schur_.compute(F_, /*computeU=*/true);
+      if (schur_.info() != Eigen::Success) return false;
+      nrb_ = detail::ls::quasi_triangular_blocks<Scalar>(schur_.matrixT(), rb_);
+      if (nrb_ < 0) return false;
+      spectrum(schur_.matrixT());
+      F_prev_ = F_;
+      have_small_ = true;
+    }
     const Matrix& R = schur_.matrixT();
     const Matrix& W = schur_.matrixU();
-    const Eigen::Index nrb = detail::ls::quasi_triangular_blocks<Scalar>(R, rb_);
-    if (nrb < 0) return false;
+    const Eigen::Index nrb = nrb_;
+    if (opt_.path == LyapunovSwitchingPath::Naive) return naive_term(abscissa_);
+    const int k = select_slot(abscissa_, /*compute_p11=*/true);
+    if (k < 0) return false;
+    current_slot_ = k;
+    const Slot& sl = slots_[static_cast<std::size_t>(k)];
+    alpha_ = sl.alpha;
+    // S Z + Z (R + 2 alpha I) = -K1 C_z W,  P12 = V Z W'. Z depends on F, C_z
+    // and the slot's P11 only: reused when none of them changed.
+    const bool same_Z = have_Z_ && same_F && z_slot_ == k && z_generation_ == sl.generation && Cz_ == Cz_prev_;
+    if (!same_Z) {
+      have_Z_ = false;
+      CW_.noalias() = Cz_ * W;
+      Z_.noalias() = -sl.K1 * CW_;
+      if (!detail::ls::quasi_triangular_sylvester(S_, sb_, nsb_, R, rb_, nrb, Scalar(2) * alpha_, Z_))
+        return false;
+      Cz_prev_ = Cz_;
+      z_slot_ = k;
+      z_generation_ = sl.generation;
+      have_Z_ = true;
+    }
+    wz_.noalias() = W.transpose() * xz_;
+    zz_.noalias() = Z_ * wz_;
+    v_.noalias() = V_ * zz_;
+    a_.noalias() = sl.P11 * x_;
+    a_ += v_;
+    return a_.allFinite();
+  }
+
+  /// max Re and max |.| of the eigenvalues of the quasi-triangular R.
+  void spectrum(const Matrix& R) {
     Scalar re = -std::numeric_limits<Scalar>::infinity(), rad = Scalar(0);
-    for (Eigen::Index k = 0; k < nrb; ++k) {
+    for (Eigen::Index k = 0; k < nrb_; ++k) {
       const Eigen::Index i = rb_(k);
       if (rb_(k + 1) - i == 1) {
         re = std::max(re, R(i, i));
@@ -619,23 +666,6 @@ class LyapunovSwitching final : public AdaptiveController<Scalar> {
     }
     abscissa_ = re;
     radius_ = rad;
-    if (opt_.path == LyapunovSwitchingPath::Naive) return naive_term(re);
-    const int k = select_slot(re, /*compute_p11=*/true);
-    if (k < 0) return false;
-    current_slot_ = k;
-    const Slot& sl = slots_[static_cast<std::size_t>(k)];
-    alpha_ = sl.alpha;
-    // S Z + Z (R + 2 alpha I) = -K1 C_z W,  P12 = V Z W'.
-    CW_.noalias() = Cz_ * W;
-    Z_.noalias() = -sl.K1 * CW_;
-    if (!detail::ls::quasi_triangular_sylvester(S_, sb_, nsb_, R, rb_, nrb, Scalar(2) * alpha_, Z_))
-      return false;
-    wz_.noalias() = W.transpose() * xz_;
-    zz_.noalias() = Z_ * wz_;
-    v_.noalias() = V_ * zz_;
-    a_.noalias() = sl.P11 * x_;
-    a_ += v_;
-    return a_.allFinite();
   }
 
   /// Reference path: the full augmented Lyapunov equation (allocates).
@@ -707,6 +737,11 @@ class LyapunovSwitching final : public AdaptiveController<Scalar> {
   Vector xz_, wz_, zz_, x_, a_, v_, Bx_, s_, uh_, uh_prev_;
   IndexVector rb_;
   Eigen::RealSchur<Matrix> schur_;
+  Eigen::Index nrb_ = 0;
+  Matrix F_prev_, Cz_prev_;
+  bool have_small_ = false, have_Z_ = false;
+  int z_slot_ = -1;
+  long long z_generation_ = -1;
   Scalar abscissa_ = Scalar(0), radius_ = Scalar(0);
   bool last_used_model_ = false;
 };
