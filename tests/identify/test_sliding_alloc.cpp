@@ -5,6 +5,12 @@
 //  * Eigen allocates dense storage with std::malloc, not operator new, so
 //    EIGEN_RUNTIME_NO_MALLOC is enabled and its "malloc forbidden" assertion is
 //    redirected to a counter (works with NDEBUG, unlike eigen_assert).
+// GCC pairs the replaced operator new/delete with malloc/free after inlining
+// and reports a (false) mismatch; both sides here are malloc/free.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
