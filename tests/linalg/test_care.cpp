@@ -188,7 +188,7 @@ TEST(Care, HjbAndCostIntegralByKroneckerSolve) {
   Mat Lk = Mat::Zero(n * n, n * n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
-      Lk.block(j * n, j * n, n, n) += (i == j ? Acl.transpose() : Mat::Zero(n, n));
+      if (i == j) Lk.block(j * n, j * n, n, n) += Acl.transpose();
       Lk.block(i * n, j * n, n, n) += Acl(j, i) * I;
     }
   const Mat C = Q + res.K.transpose() * R * res.K;
@@ -354,7 +354,7 @@ TEST(CarePreconditions, QIndefinite) {
 }
 TEST(CarePreconditions, RSingular) {
   Data d = good();
-  d.R(0, 0) = 1e-300;
+  d.R(0, 0) = 0.0;  // (a 1x1 R is singular only at 0: the test is relative)
   expect_throw_named<adastab::InvalidArgument>(d, {}, "R");
 }
 TEST(CarePreconditions, AlphaMustBeOne) {

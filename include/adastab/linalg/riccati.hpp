@@ -597,14 +597,18 @@ RiccatiResult<typename DerivedA::Scalar> solve_care(
     Eigen::PartialPivLU<Matrix> luA(Ag);
     if (!(luA.rcond() > Scalar(1e3) * eps)) continue;
     const Matrix AiG = luA.solve(red.G);                              // A_g^-1 G
-    const Matrix AitQ = luA.transpose().solve(red.Q);                 // A_g^-T Q_ = (Q_ A_g^-1)'
+    // Eigen 3.4's LU has no transposed solve for these operands: factor A_g'
+    // and W_g' too (2/3 n^3 each, small next to the doubling).
+    Eigen::PartialPivLU<Matrix> luAt(Matrix(Ag.transpose()));
+    const Matrix AitQ = luAt.solve(red.Q);                            // A_g^-T Q_ = (Q_ A_g^-1)'
     Matrix Wg = Ag.transpose();
     Wg.noalias() += red.Q * AiG;                                      // A_g' + Q_ A_g^-1 G
     Eigen::PartialPivLU<Matrix> luW(Wg);
     if (!(luW.rcond() > Scalar(1e3) * eps)) continue;
-    A0 = Scalar(2) * gamma * luW.transpose().solve(Matrix::Identity(n, n));  // 2g W^-T
+    Eigen::PartialPivLU<Matrix> luWt(Matrix(Wg.transpose()));
+    A0 = Scalar(2) * gamma * luWt.solve(Matrix::Identity(n, n));      // 2g W^-T
     A0.diagonal().array() += Scalar(1);
-    G0 = Scalar(2) * gamma * luW.transpose().solve(AiG.transpose()).transpose();  // 2g A_g^-1 G W^-1
+    G0 = Scalar(2) * gamma * luWt.solve(Matrix(AiG.transpose())).transpose();  // 2g A_g^-1 G W^-1
     H0 = Scalar(2) * gamma * luW.solve(AitQ.transpose());                         // 2g W^-1 Q_ A_g^-1
     riccati_detail::symmetrize(G0);
     riccati_detail::symmetrize(H0);
