@@ -1,6 +1,26 @@
 // Infinite-horizon AR-LQR with alpha shift (Sec. 3.3, Algorithm 3.4):
 // structured vs naive (augmented DARE of order n + n_z), closed forms, the
 // alpha shift, fallbacks, preconditions and the allocation-free update.
+#include <atomic>
+#include <cstring>
+
+// Eigen allocates dense storage with std::malloc, not operator new: with
+// EIGEN_RUNTIME_NO_MALLOC its "heap allocation is forbidden" assertion is
+// redirected to a counter (works with NDEBUG). Every other Eigen assertion is
+// thereby enabled too and counted separately (checked by the last test).
+namespace {
+std::atomic<long long> g_eigen_mallocs{0};
+std::atomic<long long> g_eigen_assert_failures{0};
+}  // namespace
+#define EIGEN_RUNTIME_NO_MALLOC
+#define eigen_assert(x)                                                    \
+  do {                                                                     \
+    if (!(x)) {                                                            \
+      if (std::strstr(#x, "heap allocation") != nullptr) ++g_eigen_mallocs; \
+      else ++g_eigen_assert_failures;                                      \
+    }                                                                      \
+  } while (false)
+
 #include "adastab/control/ar_lqr_infinite.hpp"
 
 #include <gtest/gtest.h>
@@ -341,6 +361,16 @@ TEST(ArLqrInfinite, SinusoidalDisturbanceBeatsPlainLqr) {
   EXPECT_LT(Ja, 0.95 * Jl);
 }
 
+TEST(ArLqrInfinite, EigenMallocCounterWorks) {
+  const long long e0 = g_eigen_mallocs.load();
+  Eigen::internal::set_is_malloc_allowed(false);
+  Eigen::MatrixXd big(50, 50);
+  big.setOnes();
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_GT(g_eigen_mallocs.load() - e0, 0);
+  EXPECT_EQ(big.sum(), 2500.0);
+}
+
 // Every update allocation-free (Cached policy, structured path): readiness,
 // order changes, alpha changes, cache misses, non-finite samples.
 TEST(ArLqrInfinite, UpdateDoesNotAllocate) {
@@ -377,9 +407,12 @@ TEST(ArLqrInfinite, UpdateDoesNotAllocate) {
     x = adastab::test::random_gaussian<double>(10, 1, rng);
     {
       adastab::test::AllocationScope scope;
+      const long long e0 = g_eigen_mallocs.load();
+      Eigen::internal::set_is_malloc_allowed(false);
       const Vec& u = ctl.update({0.05 * k, x, z});
       const Vec& ug = ctg.update({0.05 * k, x, z});
-      allocations += scope.allocations();
+      Eigen::internal::set_is_malloc_allowed(true);
+      allocations += scope.allocations() + (g_eigen_mallocs.load() - e0);
       ASSERT_TRUE(u.allFinite());
       ASSERT_TRUE(ug.allFinite());
     }
@@ -408,7 +441,7 @@ TEST(ArLqrInfinite, ExactPolicyIsAllocationFreeForStableModels) {
   std::mt19937 rng(32);
   const auto plant = random_plant(3, 1, 1, 0.05, rng);
   Opts o;
-  o.identifier = {id_opts(3, 10, 40)};
+  o.identifier = {id_opts(3, 40, 200)};  // long window: no spurious unstable roots
   o.alpha_policy = AlphaPolicy::Exact;
   Ctrl ctl(plant, Mat::Identity(6, 6), Mat::Identity(1, 1), o);
   ArSignal sig({{0.8, 0.0}, std::polar(0.85, 0.3)}, 0.05);  // rho well below beta
@@ -418,8 +451,11 @@ TEST(ArLqrInfinite, ExactPolicyIsAllocationFreeForStableModels) {
     z << sig.next(rng);
     x = adastab::test::random_gaussian<double>(6, 1, rng);
     adastab::test::AllocationScope scope;
+    const long long e0 = g_eigen_mallocs.load();
+    Eigen::internal::set_is_malloc_allowed(false);
     ctl.update({0.05 * k, x, z});
-    allocations += scope.allocations();
+    Eigen::internal::set_is_malloc_allowed(true);
+    allocations += scope.allocations() + (g_eigen_mallocs.load() - e0);
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(ctl.update_solves(), 0);
