@@ -39,7 +39,7 @@ TestMatrix<Scalar> random_spd(Eigen::Index n, std::mt19937& rng) {
   Eigen::VectorXd d(n);
   for (Eigen::Index i = 0; i < n; ++i) d(i) = eig(rng);
   TestMatrix<double> s = q * d.asDiagonal() * q.transpose();
-  s = (s + s.transpose()) / 2.0;
+  s = (s + s.transpose()).eval() / 2.0;  // eval: the right side reads s
   return s.cast<Scalar>();
 }
 
