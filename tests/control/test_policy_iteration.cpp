@@ -154,6 +154,7 @@ struct ExactPlant {
 // measurement): update(t, x(t), cost over the previous step), then the plant
 // flows under the (possibly new) gain. `measured` = false feeds NaN costs.
 struct Loop {
+  Loop(PI& controller, ExactPlant& p, double spacing) : c(controller), plant(p), dt(spacing) {}
   PI& c;
   ExactPlant& plant;
   double dt;
