@@ -3,11 +3,18 @@
 // simulation, the dV/dt ordering, the mapping (3.70), Assumption 3.5,
 // the value at a zero switching function, the dead band, the constructor
 // preconditions, fallbacks and the allocation-free update.
+// allocation_counter.hpp's malloc/free-based global operator new/delete trip
+// GCC's -Wmismatched-new-delete (an error in the dev preset) where gtest's
+// `new TestClass` / `delete` are inlined; GCC checks the state at gtest's
+// location, so the warning is disabled for this whole test TU, before any include.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 #include "adastab/control/lyapunov_switching.hpp"
 
 #include <gtest/gtest.h>
 
-#include <map>
+#include <algorithm>
 #include <memory>
 #include <random>
 #include <unsupported/Eigen/MatrixFunctions>
@@ -163,9 +170,11 @@ TEST(LyapunovSwitching, StructuredMatchesNaiveOnRandomSystems) {
       const double d = rel_diff(cs.switching_function(), cn.switching_function());
       worst = std::max(worst, d);
       EXPECT_LT(d, 1e-9) << "n=" << 2 * sz.dof << " m=" << sz.m << " nz=" << sz.nz;
-      for (Eigen::Index j = 0; j < sz.m; ++j)
-        if (std::abs(cn.switching_function()(j)) > 1e-9 * cn.switching_function().lpNorm<Eigen::Infinity>())
+      for (Eigen::Index j = 0; j < sz.m; ++j) {
+        if (std::abs(cn.switching_function()(j)) > 1e-9 * cn.switching_function().lpNorm<Eigen::Infinity>()) {
           EXPECT_EQ(us(j), un(j));
+        }
+      }
       ++compared;
     }
     EXPECT_GT(cs.alpha_cache_misses(), 0);  // the unstable shifts changed alpha
@@ -322,7 +331,11 @@ double simulate_cost(const Plant& p, const Mat& E, const Mat& F, double alpha, c
   const Eigen::Index n = p.A.rows(), nz = F.rows(), N = n + nz;
   Mat Qt = Mat::Zero(N, N);
   Qt.topLeftCorner(n, n) = p.Q;
-  std::map<std::vector<double>, std::pair<Mat, Mat>> cache;
+  struct Entry {
+    Vec u;
+    Mat Phi, G;
+  };
+  std::vector<Entry> cache;  // one entry per distinct held control (at most 3^m)
   Vec y = y0;
   double J = 0;
   const int steps = static_cast<int>(std::lround(T / h));
@@ -334,8 +347,7 @@ double simulate_cost(const Plant& p, const Mat& E, const Mat& F, double alpha, c
       u = ctrl->update({i * h, x, Vec(), g});
       if ((u - p.u0).norm() > 0) *switched = true;
     }
-    const std::vector<double> key(u.data(), u.data() + u.size());
-    auto it = cache.find(key);
+    auto it = std::find_if(cache.begin(), cache.end(), [&](const Entry& e) { return e.u == u; });
     if (it == cache.end()) {
       Mat M = Mat::Zero(N, N);
       M.topLeftCorner(n, n) = closed(p, u) + alpha * Mat::Identity(n, n);
@@ -345,10 +357,11 @@ double simulate_cost(const Plant& p, const Mat& E, const Mat& F, double alpha, c
       }
       Mat Phi, G;
       Simulator::step_matrices(M, Qt, h, Phi, G);
-      it = cache.emplace(key, std::make_pair(Phi, G)).first;
+      cache.push_back({u, Phi, G});
+      it = cache.end() - 1;
     }
-    J += y.dot(it->second.second * y);
-    y = it->second.first * y;
+    J += y.dot(it->G * y);
+    y = it->Phi * y;
   }
   return J + y.dot(P * y);
 }
