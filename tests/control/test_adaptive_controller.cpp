@@ -1,10 +1,10 @@
 // The AdaptiveController contract: size checks, never a non-finite control,
 // saturation, diagnostics, reset, and no allocation in update().
+#include "support/allocation_counter.hpp"  // first: it hooks Eigen's allocations
+
 #include "adastab/control/adaptive_controller.hpp"
 
 #include <gtest/gtest.h>
-
-#include "support/allocation_counter.hpp"
 
 namespace {
 using adastab::AdaptiveController;
@@ -136,5 +136,14 @@ TEST(AdaptiveController, UpdateDoesNotAllocate) {
     c.update({0.01 * i, x, z});
   }
   EXPECT_EQ(scope.allocations(), 0);
+  EXPECT_EQ(scope.eigen_assertion_failures(), 0);
+}
+
+TEST(AdaptiveController, AllocationCounterSeesEigenMallocs) {
+  // The oracle for every allocation test: it must see Eigen's malloc.
+  adastab::test::AllocationScope scope;
+  Eigen::VectorXd v(1000);
+  v.setZero();
+  EXPECT_GE(scope.allocations(), 1);
 }
 }  // namespace

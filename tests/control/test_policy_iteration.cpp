@@ -11,6 +11,8 @@
 //    measurement instants by the matrix exponential, and the exact cost
 //    integral int x'(Q + K'RK)x dt by Van Loan's block exponential.
 // The controller itself is never given A.
+#include "support/allocation_counter.hpp"  // first: it hooks Eigen's allocations
+
 #include "adastab/control/policy_iteration.hpp"
 
 #include <gtest/gtest.h>
@@ -23,7 +25,6 @@
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
-#include "support/allocation_counter.hpp"
 
 namespace {
 using adastab::FallbackReason;

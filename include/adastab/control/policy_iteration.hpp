@@ -462,7 +462,18 @@ class PolicyIteration final : public AdaptiveController<Scalar> {
     }
     // Least squares: y = Q' rhs, R z = y(0:p), theta = Pi z (unscaled).
     y_ = rhs_;
-    y_.applyOnTheLeft(qr_.householderQ().adjoint());
+    // Q' y by the stored reflectors H_k = I - tau_k v_k v_k' (v_k(0) = 1):
+    // Eigen's householderQ().adjoint() application allocates a workspace.
+    {
+      const auto& tau = qr_.hCoeffs();
+      for (Eigen::Index k = 0; k < p_; ++k) {
+        Scalar dot = y_(k);
+        for (Eigen::Index r = k + 1; r < N_; ++r) dot += QR(r, k) * y_(r);
+        const Scalar f = tau(k) * dot;
+        y_(k) -= f;
+        for (Eigen::Index r = k + 1; r < N_; ++r) y_(r) -= f * QR(r, k);
+      }
+    }
     const Scalar rn = rhs_.norm();
     status_.last_relative_residual = (N_ > p_ && rn > Scalar(0)) ? y_.tail(N_ - p_).norm() / rn : Scalar(0);
     for (Eigen::Index r = p_ - 1; r >= 0; --r) {
