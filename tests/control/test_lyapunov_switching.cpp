@@ -10,6 +10,8 @@
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 #endif
+#include "support/allocation_counter.hpp"  // first: it hooks Eigen's allocations
+
 #include "adastab/control/lyapunov_switching.hpp"
 
 #include <gtest/gtest.h>
@@ -20,7 +22,6 @@
 #include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
-#include "support/allocation_counter.hpp"
 #include "support/random_systems.hpp"
 
 // The header is templated on Scalar and must compile with float.
