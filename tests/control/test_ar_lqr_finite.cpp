@@ -203,7 +203,7 @@ TEST(ArLqrFinite, PlantGainIsTheFirstGainOfTheRiccatiDifferenceEquation) {
     const Vec u = c.update({0.0, x, z});
     EXPECT_EQ(c.diagnostics().fallback_reason, FallbackReason::IdentificationNotReady);
     EXPECT_LE(rel(u, -dre.K[0] * x), 1e-12);
-    if (iT == 1) EXPECT_EQ(c.plant_gain().norm(), 0.0);  // P(1) = P(i_T) = 0
+    if (iT == 1) { EXPECT_EQ(c.plant_gain().norm(), 0.0); }  // P(1) = P(i_T) = 0
   }
 }
 
@@ -394,7 +394,7 @@ TEST(ArLqrFinite, NonFiniteSamplesAndOverflowNeverGiveNaN) {
       if (k % 11 == 5) z(0) = -std::numeric_limits<double>::infinity();
       const Vec& u = ctl.update({0.05 * k, x, z});
       ASSERT_TRUE(u.allFinite());
-      if (!std::isfinite(z(0))) EXPECT_EQ(ctl.diagnostics().fallback_reason, FallbackReason::NonFiniteInput);
+      if (!std::isfinite(z(0))) { EXPECT_EQ(ctl.diagnostics().fallback_reason, FallbackReason::NonFiniteInput); }
     }
     z << 0.1;
     ctl.update({2.0, x, z});

@@ -164,8 +164,8 @@ void compare_paths(const Case& c, unsigned seed, int compare) {
     ++compared;
   }
   EXPECT_EQ(compared, compare);
-  if (c.unstable) EXPECT_EQ(shifted, compare) << c.label << ": the AR model should be unstable";
-  else EXPECT_EQ(shifted, 0) << c.label;
+  if (c.unstable) { EXPECT_EQ(shifted, compare) << c.label << ": the AR model should be unstable"; }
+  else { EXPECT_EQ(shifted, 0) << c.label; }
   std::cout << "[ " << c.label << " ] n=" << n << " m=" << c.m << " nd=" << c.nd << " orders=";
   for (int q : orders) std::cout << q << " ";
   std::cout << "alpha=" << s.diagnostics().alpha << " rho=" << s.diagnostics().spectral_radius
@@ -325,7 +325,7 @@ TEST(ArLqrInfinite, GelfandBoundIsAnUpperBoundAndSetsAlpha) {
   const double expect = std::sqrt((Az * Az).cwiseAbs().rowwise().sum().maxCoeff());
   EXPECT_NEAR(bound, expect, 1e-9);
   EXPECT_EQ(a.diagnostics().alpha, 1.0);
-  if (bound >= 0.99) EXPECT_DOUBLE_EQ(g.diagnostics().alpha, 0.99 / bound);
+  if (bound >= 0.99) { EXPECT_DOUBLE_EQ(g.diagnostics().alpha, 0.99 / bound); }
 }
 
 // Noise-free sinusoid: AR(2) identifies it exactly (rho = 1, alpha = beta);
@@ -476,7 +476,7 @@ TEST(ArLqrInfinite, NonFiniteSamplesNeverGiveNaNAndRecover) {
     if (k % 11 == 5) z(0) = -std::numeric_limits<double>::infinity();
     const Vec& u = ctl.update({0.05 * k, x, z});
     ASSERT_TRUE(u.allFinite());
-    if (!std::isfinite(z(0))) EXPECT_EQ(ctl.diagnostics().fallback_reason, FallbackReason::NonFiniteInput);
+    if (!std::isfinite(z(0))) { EXPECT_EQ(ctl.diagnostics().fallback_reason, FallbackReason::NonFiniteInput); }
   }
   z << 0.1;
   ctl.update({2.0, x, z});
@@ -529,7 +529,7 @@ TEST(ArLqrInfinite, SolverFailureKeepsLastValidLawAndRecovers) {
           EXPECT_NEAR(u(0), -(ctl.plant_gain() * x)(0), 1e-12);  // no valid law yet: plant LQR
         }
       }
-      if (path == ArLqrPath::Structured && k >= 28) EXPECT_FALSE(d.fallback_active) << k << " " << d.phase;
+      if (path == ArLqrPath::Structured && k >= 28) { EXPECT_FALSE(d.fallback_active) << k << " " << d.phase; }
     }
     EXPECT_EQ(failures, 8);
   }
@@ -628,7 +628,7 @@ TEST(ArLqrInfinite, ResetRestoresTheInitialState) {
       z << s2.next(r2);
       const Vec u = ctl.update({0.05 * k, x, z});
       if (pass == 0) first.push_back(u(0));
-      else EXPECT_EQ(u(0), first[static_cast<std::size_t>(k)]);
+      else { EXPECT_EQ(u(0), first[static_cast<std::size_t>(k)]); }
     }
     ctl.reset();
     EXPECT_EQ(ctl.diagnostics().updates, 0);

@@ -108,8 +108,8 @@ TEST(RealSchurFactor, ReconstructsAndPartitions) {
       const Index s = f.block_start(k), w = f.block_size(k);
       ASSERT_EQ(s, next);
       ASSERT_TRUE(w == 1 || w == 2);
-      if (w == 2) EXPECT_NE(f.T()(s + 1, s), 0.0);
-      if (s + w < n) EXPECT_EQ(f.T()(s + w, s + w - 1), 0.0);
+      if (w == 2) { EXPECT_NE(f.T()(s + 1, s), 0.0); }
+      if (s + w < n) { EXPECT_EQ(f.T()(s + w, s + w - 1), 0.0); }
       next = s + w;
     }
     EXPECT_EQ(next, n);
@@ -139,7 +139,7 @@ TEST(RealSchurFactor, TransposedFactorsTheTranspose) {
       for (Index j = 0; j + 1 < i; ++j) EXPECT_EQ(ft.T()(i, j), 0.0);
     ASSERT_EQ(ft.block_count(), f.block_count());
     for (Index k = 0; k < ft.block_count(); ++k) {
-      if (ft.block_size(k) == 2) EXPECT_NE(ft.T()(ft.block_start(k) + 1, ft.block_start(k)), 0.0);
+      if (ft.block_size(k) == 2) { EXPECT_NE(ft.T()(ft.block_start(k) + 1, ft.block_start(k)), 0.0); }
       if (ft.block_start(k) + ft.block_size(k) < n)
         EXPECT_EQ(ft.T()(ft.block_start(k) + ft.block_size(k), ft.block_start(k) + ft.block_size(k) - 1), 0.0);
     }
