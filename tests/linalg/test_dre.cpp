@@ -4,6 +4,8 @@
 // DARE solution as a fixed point.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
@@ -94,7 +96,8 @@ TEST(Dre, ConvergesToDareAsHorizonGrows) {
     const double e = (res.P0 - dare.P).norm() / dare.P.norm();
     const double ek = (res.K[0] - dare.K).norm() / dare.K.norm();
     std::printf("[dre horizon %d] ||P0 - P_dare|| / ||P_dare|| = %.2e, K(0): %.2e\n", T, e, ek);
-    EXPECT_LE(e, prev);
+    // Monotone until both sit at the roundoff floor of the DARE reference.
+    EXPECT_LE(e, std::max(prev, 1e-13));
     prev = e;
   }
   EXPECT_LE(prev, 1e-10);
