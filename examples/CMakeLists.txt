@@ -1,6 +1,13 @@
+# One executable per examples/*.cpp. The studies take their options through
+# CLI11 and write their --json summaries with nlohmann_json (both Debian
+# header-only packages). Shared example code lives in examples/common/.
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
 file(GLOB ADASTAB_EXAMPLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src IN LISTS ADASTAB_EXAMPLE_SOURCES)
   get_filename_component(stem ${src} NAME_WE)
   add_executable(${stem} ${src})
-  target_link_libraries(${stem} PRIVATE adastab::adastab)
+  target_link_libraries(${stem} PRIVATE adastab::adastab CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_include_directories(${stem} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${stem} PRIVATE ADASTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

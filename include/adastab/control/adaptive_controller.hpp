@@ -5,8 +5,14 @@
 // Per sampling instant t_i = i h the controller is fed a ControllerInput
 // (time, plant state measured or estimated, measured disturbance samples,
 // measured disturbance parameters gamma, optionally the measured running-cost
-// integral since the previous instant) and returns the control u(t_i) that is
-// held until t_{i+1} (zero-order hold).
+// integral since the previous instant, and the sensor outputs y for
+// output-feedback controllers) and returns the control u(t_i) that is held
+// until t_{i+1} (zero-order hold).
+//
+// State feedback vs output feedback: a state-feedback controller has
+// state_size() = n and measurement_size() = 0; an output-feedback controller
+// (LQG, H-infinity) estimates the state itself, so state_size() = 0 (it never
+// reads in.state) and measurement_size() = n_y.
 //
 // Contract enforced here for every controller (non-virtual interface):
 //  * update() checks the sizes of the input (DimensionError: a programming
@@ -67,8 +73,14 @@ struct ControllerInput {
   using View = Eigen::Ref<const Vector>;
 
   ControllerInput(Scalar t, const View& x, const View& z = empty(), const View& g = empty(),
-                  Scalar cost = std::numeric_limits<Scalar>::quiet_NaN())
-      : time(t), state(x), disturbance(z), parameters(g), running_cost(cost) {}
+                  Scalar cost = std::numeric_limits<Scalar>::quiet_NaN(), const View& y = empty())
+      : time(t), state(x), disturbance(z), parameters(g), running_cost(cost), measurement(y) {}
+
+  /// Input of an output-feedback controller: sensor outputs y and measured
+  /// disturbance samples z, no state.
+  static ControllerInput output_feedback(Scalar t, const View& y, const View& z = empty()) {
+    return ControllerInput(t, empty(), z, empty(), std::numeric_limits<Scalar>::quiet_NaN(), y);
+  }
 
   Scalar time;        ///< t_i [s]
   View state;         ///< x(t_i), measured or estimated (size state_size())
@@ -77,6 +89,7 @@ struct ControllerInput {
   /// Measured integral of the running cost x'Qx + u'Ru over [t_{i-1}, t_i]
   /// (policy iteration, Eq. (4.31)); NaN when not measured.
   Scalar running_cost;
+  View measurement;   ///< sensor outputs y(t_i) (size measurement_size(); output feedback only)
 
   static const Vector& empty() {
     static const Vector e;
@@ -123,6 +136,8 @@ class AdaptiveController {
   Eigen::Index input_size() const noexcept { return m_; }
   Eigen::Index disturbance_size() const noexcept { return nd_; }
   Eigen::Index parameter_size() const noexcept { return np_; }
+  /// Sensor outputs read by an output-feedback controller (0: state feedback).
+  Eigen::Index measurement_size() const noexcept { return ny_; }
   /// Short name, e.g. "ArLqrInfinite".
   virtual const char* name() const noexcept = 0;
 
@@ -136,7 +151,8 @@ class AdaptiveController {
     diag_.fallback_reason = FallbackReason::None;
     diag_.saturated = false;
     const bool finite = std::isfinite(static_cast<double>(in.time)) && in.state.allFinite() &&
-                        in.disturbance.allFinite() && in.parameters.allFinite();
+                        in.disturbance.allFinite() && in.parameters.allFinite() &&
+                        in.measurement.allFinite();
     if (!finite) {
       // No law can be evaluated on a NaN state: hold the last control.
       set_fallback(FallbackReason::NonFiniteInput);
@@ -201,6 +217,9 @@ class AdaptiveController {
   /// The nominal law: write u (size m). May call set_fallback() and write the
   /// fallback law instead. Must not allocate after construction.
   virtual void compute_control(const Input& in, Eigen::Ref<Vector> u) = 0;
+  /// Output-feedback controllers declare their sensor count here (constructor).
+  void set_measurement_size(Eigen::Index ny) noexcept { ny_ = ny; }
+
   /// The defined safe law (plant LQR, passive u0*, K0, ...).
   virtual void fallback_control(const Input& in, Eigen::Ref<Vector> u) = 0;
   /// Controller-specific part of reset().
@@ -218,6 +237,7 @@ class AdaptiveController {
     require_size("in.state", in.state, n_, 1);
     require_size("in.disturbance", in.disturbance, nd_, 1);
     require_size("in.parameters", in.parameters, np_, 1);
+    require_size("in.measurement", in.measurement, ny_, 1);
   }
   void apply_saturation() noexcept {
     if (!saturate_) return;
@@ -228,7 +248,7 @@ class AdaptiveController {
     }
   }
 
-  Eigen::Index n_, m_, nd_, np_;
+  Eigen::Index n_, m_, nd_, np_, ny_ = 0;
   Vector u_, u_last_;
   Vector lower_, upper_;
   bool saturate_ = false;
