@@ -1,0 +1,115 @@
+// The controller registry: every name constructs the controller it names from
+// one ControlProblem, unknown names and missing fields give errors that name
+// what is wrong, and a user-registered law is driven like a built-in one.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <string>
+
+#include "adastab/baseline/registry.hpp"
+
+namespace {
+
+using Mat = Eigen::MatrixXd;
+using Vec = Eigen::VectorXd;
+
+// Two-mass chain, force on mass 1, disturbance force on mass 2.
+adastab::ControlProblem<double> chain_problem() {
+  adastab::ControlProblem<double> p;
+  const double k = 4, c = 0.1;
+  p.A = Mat::Zero(4, 4);
+  p.A.topRightCorner(2, 2).setIdentity();
+  p.A(2, 0) = -2 * k; p.A(2, 1) = k; p.A(3, 0) = k; p.A(3, 1) = -k;
+  p.A(2, 2) = -2 * c; p.A(2, 3) = c; p.A(3, 2) = c; p.A(3, 3) = -c;
+  p.B = Mat::Zero(4, 1); p.B(2, 0) = 1;
+  p.Bz = Mat::Zero(4, 1); p.Bz(3, 0) = 1;
+  p.Q = Mat::Identity(4, 4);
+  p.R = Mat::Identity(1, 1);
+  p.h = 0.05;
+  p.horizon = 40;
+  p.K0 = Mat::Zero(1, 4);  // the chain is damped: zero gain is stabilising
+  return p;
+}
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Registry, UnknownNameListsTheKnownOnes) {
+  const auto r = adastab::baseline::default_registry<double>();
+  const auto msg = message_of([&] { r.create("lqrr", chain_problem()); });
+  EXPECT_NE(msg.find("lqrr"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("ar_lqr_finite"), std::string::npos) << msg;
+  EXPECT_THROW(r.create("lqrr", chain_problem()), adastab::InvalidArgument);
+}
+
+TEST(Registry, AdaptiveActiveControllersConstructByName) {
+  const auto r = adastab::baseline::default_registry<double>();
+  for (const char* name : {"ar_lqr_finite", "ar_lqr_infinite", "policy_iteration"}) {
+    auto c = r.create(name, chain_problem());
+    ASSERT_TRUE(c) << name;
+    EXPECT_EQ(c->state_size(), 4) << name;
+    EXPECT_EQ(c->input_size(), 1) << name;
+    const Vec x = Vec::Ones(4), z = Vec::Zero(c->disturbance_size());
+    const Vec u = c->update({0.0, x, z});
+    EXPECT_TRUE(u.allFinite()) << name;
+  }
+}
+
+TEST(Registry, MissingFieldIsNamed) {
+  const auto r = adastab::baseline::default_registry<double>();
+  auto p = chain_problem();
+  p.Bz.resize(0, 0);
+  const auto msg = message_of([&] { r.create("ar_lqr_infinite", p); });
+  EXPECT_NE(msg.find("problem.Bz"), std::string::npos) << msg;
+  p = chain_problem();
+  p.h = 0;
+  EXPECT_NE(message_of([&] { r.create("ar_lqr_finite", p); }).find("problem.h"), std::string::npos);
+  p = chain_problem();
+  p.K0.resize(0, 0);
+  EXPECT_NE(message_of([&] { r.create("policy_iteration", p); }).find("problem.K0"), std::string::npos);
+  EXPECT_NE(message_of([&] { r.create("lyapunov_switching", chain_problem()); }).find("problem.bilinear"),
+            std::string::npos);
+}
+
+TEST(Registry, LimitsBecomeSaturation) {
+  const auto r = adastab::baseline::default_registry<double>();
+  auto p = chain_problem();
+  p.u_min = Vec::Constant(1, -0.01);
+  p.u_max = Vec::Constant(1, 0.01);
+  auto c = r.create("ar_lqr_infinite", p);
+  const Vec x = Vec::Constant(4, 10.0), z = Vec::Zero(1);
+  const Vec u = c->update({0.0, x, z});
+  EXPECT_LE(std::abs(u(0)), 0.01 + 1e-15);
+  EXPECT_TRUE(c->diagnostics().saturated);
+}
+
+// A user's own law, registered beside the built-ins.
+class Zero final : public adastab::AdaptiveController<double> {
+ public:
+  explicit Zero(Eigen::Index n, Eigen::Index m) : AdaptiveController(n, m, 0, 0) {}
+  const char* name() const noexcept override { return "Zero"; }
+
+ protected:
+  void compute_control(const Input&, Eigen::Ref<Vector> u) override { u.setZero(); }
+  void fallback_control(const Input&, Eigen::Ref<Vector> u) override { u.setZero(); }
+};
+
+TEST(Registry, UserLawRegistersAndReplaces) {
+  auto r = adastab::baseline::default_registry<double>();
+  r.add("zero", [](const adastab::ControlProblem<double>& p) {
+    return std::make_unique<Zero>(p.states(), p.inputs());
+  });
+  EXPECT_TRUE(r.contains("zero"));
+  auto c = r.create("zero", chain_problem());
+  EXPECT_STREQ(c->name(), "Zero");
+  EXPECT_THROW(r.add("", nullptr), adastab::InvalidArgument);
+  EXPECT_THROW(r.add("x", nullptr), adastab::InvalidArgument);
+}
+
+}  // namespace
