@@ -35,8 +35,12 @@
 //    CHOLMOD (symmetric positive definite only) does not apply; forming the
 //    normal equations X'X to make it applicable would square the condition
 //    number, so we do not. KroneckerSolver::Auto uses the sparse path when
-//    N^2 >= options.sparse_threshold. The dense path is faster for every size
-//    measured (docs/baselines_semi_active.md), hence the large default.
+//    N^2 >= options.sparse_threshold. The dense path was faster at every size
+//    measured, 11-13x for a banded A and 40-1800x for a dense A at N = 10..80
+//    (docs/baselines_semi_active.md): the LU of the Kronecker sum fills in
+//    (O(N^4)-O(N^6) work against O(N^3)). So the default threshold never
+//    selects it; the sparse path is an independent check of the dense one and
+//    an option for users whose measurements differ.
 // A~(u) that is not Hurwitz (Assumption 3.5 violated by this u) has no finite
 // cost: cost() returns +infinity.
 //
@@ -134,8 +138,9 @@ struct OptimalPassiveOptions {
   Scalar alpha = Scalar(0);
 
   KroneckerSolver solver = KroneckerSolver::Auto;
-  /// Auto: sparse Kronecker path when N^2 >= sparse_threshold.
-  Eigen::Index sparse_threshold = 40000;
+  /// Auto: sparse Kronecker path when N^2 >= sparse_threshold (default: never,
+  /// see the header comment for the measurements).
+  Eigen::Index sparse_threshold = std::numeric_limits<Eigen::Index>::max();
 
   PassiveSearchMethod method = PassiveSearchMethod::NloptBobyqa;
   /// Cap on cost evaluations (Lyapunov solves), the start included.

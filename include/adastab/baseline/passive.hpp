@@ -145,6 +145,20 @@ void require_stabilising(const char* name, const Matrix& A, const std::vector<Ma
   }
 }
 
+/// The zero-force control of a damper (clipped_lqr.hpp, skyhook.hpp): the
+/// given one, <= u_min, or u_min.
+template <typename Vector>
+Vector zero_force_or_default(const Vector& given, const Vector& u_min) {
+  if (given.size() == 0) return u_min;
+  require_size("options.zero_force_control", given, u_min.size(), 1);
+  require_finite("options.zero_force_control", given);
+  if ((given.array() > u_min.array()).any())
+    throw InvalidArgument("options.zero_force_control",
+                          "must be <= u_min: a box reaching below the zero-force control would need an active "
+                          "(energy-injecting) device");
+  return given;
+}
+
 inline void require_size_option(const char* name, Eigen::Index v) {
   if (v < 0) throw InvalidArgument(name, "must be >= 0");
 }
