@@ -96,7 +96,7 @@ struct Brute {
   LMat X;  // n x (K + 1)
 };
 Brute brute_force(const Problem& pb, const Mat& U, int steps) {
-  const Eigen::Index n = pb.plant.A.rows(), m = U.rows(), s = pb.substeps, K = pb.intervals * s;
+  const Eigen::Index n = pb.plant.A.rows(), s = pb.substeps, K = pb.intervals * s;
   const long double delta = static_cast<long double>(pb.h) / s, dt = delta / steps;
   const LMat A = pb.plant.A.cast<long double>(), Q = pb.Q.cast<long double>();
   const LMat Bz = pb.plant.B_z.cast<long double>();
@@ -298,10 +298,12 @@ TEST(OpenLoopOptimal, OptimumBeatsRandomAndAllBangBangControls) {
     const auto res = solve_open_loop_optimal(cost, o);
     std::printf(
         "case %zu (n=%ld m=%ld N=%ld): optimum %.12g (status %s, %d evals, best start %d, |pg| %.1e), "
-        "best of 300 random %.12g, best of %ld bang-bang %.12g\n",
+        "best of 300 random %.12g, best of %ld bang-bang %.12g; start costs",
         c, static_cast<long>(2 * cases[c].sp.dof), static_cast<long>(m), static_cast<long>(N), res.cost,
         res.status_name.c_str(), res.evaluations, res.best_start, res.projected_gradient_norm, best_random,
         1L << bits, best_bang);
+    for (double sc : res.start_costs) std::printf(" %.10g", sc);
+    std::printf("\n");
     EXPECT_LE(res.cost, best_random * (1 + 1e-10)) << "case " << c;
     EXPECT_LE(res.cost, best_bang * (1 + 1e-10)) << "case " << c;
     for (Eigen::Index k = 0; k < N; ++k) {
@@ -342,7 +344,7 @@ TEST(OpenLoopOptimal, AlgorithmsAgreeFromWarmStart) {
                   static_cast<int>(alg), static_cast<int>(gm), r.cost, J0, r.status_name.c_str(), r.evaluations,
                   r.projected_gradient_norm);
       EXPECT_LE(r.cost, J0);
-      EXPECT_LT(r.projected_gradient_norm, 1e-6);
+      EXPECT_LT(r.projected_gradient_norm, 1e-4);  // MMA/CCSAQ stop on ftol_rel with |pg| ~ 1e-6
       J.push_back(r.cost);
       if (J.size() == 1) {
         const Eigen::Index interior = ((r.u.array() > -1 + 1e-6) && (r.u.array() < 1 - 1e-6)).count();
@@ -353,7 +355,7 @@ TEST(OpenLoopOptimal, AlgorithmsAgreeFromWarmStart) {
     }
   }
   const double lo = *std::min_element(J.begin(), J.end()), hi = *std::max_element(J.begin(), J.end());
-  EXPECT_LT((hi - lo) / lo, 1e-6);
+  EXPECT_LT((hi - lo) / lo, 1e-10);
 }
 
 // ---------------------------------------------------------------------------
@@ -410,6 +412,38 @@ TEST(OpenLoopOptimal, UnconstrainedLqMatchesBatchLeastSquares) {
   Mat g;
   cost.cost_and_gradient(Uls, g);
   EXPECT_LT(g.cwiseAbs().maxCoeff(), 1e-8 * cost.cost(Uls));  // stationary at the LS optimum
+}
+
+// make_open_loop_problem takes LyapunovSwitching's argument list (the fields
+// of plants::BilinearPlant) and keeps its box.
+TEST(OpenLoopOptimal, ProblemFromLyapunovSwitchingPlantDescription) {
+  struct PlantLike {
+    using Matrix = Mat;
+    using Vector = Vec;
+    Matrix A;
+    std::vector<Matrix> B;
+    Matrix B_z;
+    Vector u_min, u_max;
+    Matrix Q;
+  };
+  std::mt19937 rng(4);
+  Spec sp;
+  sp.m = 2;
+  const Problem ref = random_problem(sp, rng);
+  PlantLike pl{ref.plant.A, ref.plant.B, ref.plant.B_z, Vec::Constant(2, 0.5), Vec::Constant(2, 4.0), ref.Q};
+  const Problem pb = adastab::baseline::make_open_loop_problem(pl, ref.x0, ref.h, ref.intervals, ref.disturbance,
+                                                               DisturbanceHold::FirstOrder, 1);
+  OpenLoopCost<double> c(pb);
+  EXPECT_EQ(c.lower(), pl.u_min);
+  EXPECT_EQ(c.upper(), pl.u_max);
+  EXPECT_EQ(c.hold(), DisturbanceHold::FirstOrder);
+  Problem by_hand = ref;
+  by_hand.hold = DisturbanceHold::FirstOrder;
+  by_hand.u_lower = pl.u_min;
+  by_hand.u_upper = pl.u_max;
+  OpenLoopCost<double> c2(by_hand);
+  const Mat U = Mat::Constant(2, ref.intervals, 1.5);
+  EXPECT_EQ(c.cost(U), c2.cost(U));
 }
 
 // ---------------------------------------------------------------------------

@@ -101,6 +101,8 @@
 //         cost_and_gradient() (U not m x N or not finite), solve (options,
 //         u_start outside the box).
 //
+// make_open_loop_problem() builds the problem from LyapunovSwitching's
+// argument list (plants::BilinearPlant: A, B, B_z, u_min, u_max, Q).
 // OpenLoopOptimal<Scalar> replays an optimised sequence through the
 // AdaptiveController interface (it ignores the state: open loop).
 #pragma once
@@ -165,6 +167,32 @@ struct OpenLoopProblem {
   Vector u_lower;             ///< size m, or empty: -1
   Vector u_upper;             ///< size m, or empty: +1
 };
+
+/// An OpenLoopProblem from a plant description with the fields A, B, B_z,
+/// u_min, u_max, Q (plants::BilinearPlant, i.e. LyapunovSwitching's argument
+/// list): the same bilinear plant, the box [u_min, u_max], the cost weight Q,
+/// no R, no affine input. The arguments are validated later, by OpenLoopCost.
+template <typename PlantLike>
+OpenLoopProblem<typename PlantLike::Matrix::Scalar> make_open_loop_problem(
+    const PlantLike& plant, const typename OpenLoopProblem<typename PlantLike::Matrix::Scalar>::Vector& x0,
+    typename PlantLike::Matrix::Scalar h, Eigen::Index intervals,
+    const typename OpenLoopProblem<typename PlantLike::Matrix::Scalar>::Matrix& disturbance,
+    DisturbanceHold hold = DisturbanceHold::ZeroOrder, int substeps = 1) {
+  OpenLoopProblem<typename PlantLike::Matrix::Scalar> pb;
+  pb.plant.A = plant.A;
+  pb.plant.B = plant.B;
+  pb.plant.B_z = plant.B_z;
+  pb.Q = plant.Q;
+  pb.u_lower = plant.u_min;
+  pb.u_upper = plant.u_max;
+  pb.x0 = x0;
+  pb.h = h;
+  pb.intervals = intervals;
+  pb.disturbance = disturbance;
+  pb.hold = hold;
+  pb.substeps = substeps;
+  return pb;
+}
 
 /// Exact cost J(U) and its exact gradient for an OpenLoopProblem. U is m x N
 /// (column k = u_k). Not thread-safe (caches the last forward sweep).
