@@ -23,7 +23,9 @@
 //      4. Kp Q = Mp Q Mu (dense generalized symmetric solve, Eigen), X = Xb Q
 //      5. lambda_i = mu_i + sigma; converged when every one of the k lowest
 //         changed by at most `tolerance` relative to itself since the last
-//         iteration.
+//         iteration AND every one of the k pairs has a backward error (below)
+//         of at most `residual_tolerance` (the vectors converge at the square
+//         root of the eigenvalues' rate, so the second test is the binding one).
 //  Each Ritz value converges like (lambda_i / lambda_{p+1})^iterations, so p
 //  defaults to max(2k, k + 8) (Bathe's choice), capped at n. The start block
 //  is the diagonal of M followed by fixed-seed pseudo-random vectors, so the
@@ -39,7 +41,8 @@
 // -----------------------
 //  K, M square, same size n >= 1, finite, symmetric (relative tolerance
 //  sqrt(eps) in the Frobenius norm); 1 <= k <= n; subspace_size 0 (default)
-//  or k <= subspace_size <= n; tolerance > 0; max_iterations >= 1.
+//  or k <= subspace_size <= n; tolerance > 0; residual_tolerance > 0;
+//  max_iterations >= 1.
 //
 // @throws adastab::DimensionError / InvalidArgument  a precondition above.
 // @throws adastab::NumericalError  K - sigma M not positive definite (the
@@ -67,7 +70,8 @@ namespace structures {
 struct ModalOptions {
   int subspace_size = 0;        ///< p; 0 = min(n, max(2k, k + 8))
   double shift = 0.0;           ///< sigma; K - sigma M must be positive definite
-  double tolerance = 1e-12;     ///< relative eigenvalue change that ends the iteration
+  double tolerance = 1e-12;     ///< relative eigenvalue change required between iterations
+  double residual_tolerance = 1e-12;  ///< backward error required of every pair (see header)
   int max_iterations = 500;     ///< cap; NumericalError when reached
   std::uint32_t seed = 20240;   ///< seed of the pseudo-random start vectors
 };
@@ -126,6 +130,8 @@ inline ModalResult lowest_modes(const Eigen::SparseMatrix<double, Eigen::ColMajo
   if (p == 0) p = static_cast<int>(std::min<Eigen::Index>(n, std::max(2 * k, k + 8)));
   if (p < k || p > n) throw InvalidArgument("options.subspace_size", "must be 0 or k <= p <= n");
   if (!(options.tolerance > 0.0)) throw InvalidArgument("options.tolerance", "must be > 0");
+  if (!(options.residual_tolerance > 0.0))
+    throw InvalidArgument("options.residual_tolerance", "must be > 0");
   if (options.max_iterations < 1) throw InvalidArgument("options.max_iterations", "must be >= 1");
   if (!std::isfinite(options.shift)) throw InvalidArgument("options.shift", "must be finite");
 
@@ -145,7 +151,8 @@ inline ModalResult lowest_modes(const Eigen::SparseMatrix<double, Eigen::ColMajo
   if (X.col(0).norm() == 0.0) X.col(0).setOnes();
 
   Vec lambda_prev = Vec::Constant(p, std::numeric_limits<double>::quiet_NaN());
-  Vec lambda(p), change(k);
+  Vec lambda(p), change(k), eta(k);
+  const double nK = detail::sparse_norm1(K), nM = detail::sparse_norm1(M);
   Mat Y(n, p), Xb(n, p);
   for (int it = 1; it <= options.max_iterations; ++it) {
     Y.noalias() = M * X;
@@ -181,26 +188,30 @@ inline ModalResult lowest_modes(const Eigen::SparseMatrix<double, Eigen::ColMajo
     }
     lambda_prev = lambda;
     if (converged || it == options.max_iterations) {
+      // backward errors of the k pairs (p - k further columns are not reported)
+      for (int i = 0; i < k; ++i) {
+        const Vec phi = X.col(i);
+        const Vec res = K * phi - lambda(i) * (M * phi);
+        eta(i) = res.norm() / ((nK + std::abs(lambda(i)) * nM) * phi.norm());
+        if (!(eta(i) <= options.residual_tolerance)) converged = false;
+      }
+    }
+    if (converged || it == options.max_iterations) {
       ModalResult r;
       r.eigenvalues = lambda.head(k);
       r.frequencies_hz = r.eigenvalues.array().max(0.0).sqrt() / (2.0 * 3.14159265358979323846);
       r.modes = X.leftCols(k);
+      r.residuals = eta;
       r.relative_change = change;
       r.iterations = it;
       r.subspace_size = p;
-      r.residuals.resize(k);
-      const double nK = detail::sparse_norm1(K), nM = detail::sparse_norm1(M);
-      for (int i = 0; i < k; ++i) {
-        const Vec phi = r.modes.col(i);
-        const Vec res = K * phi - r.eigenvalues(i) * (M * phi);
-        r.residuals(i) = res.norm() / ((nK + std::abs(r.eigenvalues(i)) * nM) * phi.norm());
-      }
       if (!converged) {
         std::ostringstream m;
         m << "modal: subspace iteration did not converge in " << options.max_iterations
           << " iterations (largest relative eigenvalue change " << change.maxCoeff() << ", tolerance "
-          << options.tolerance << ")";
-        throw NumericalError(m.str(), r.residuals.maxCoeff(), it);
+          << options.tolerance << "; largest backward error " << eta.maxCoeff() << ", tolerance "
+          << options.residual_tolerance << ")";
+        throw NumericalError(m.str(), eta.maxCoeff(), it);
       }
       return r;
     }

@@ -62,7 +62,13 @@ class SparseCholesky : public Eigen::CholmodDecomposition<Eigen::SparseMatrix<do
     if (A.rows() != A.cols() || A.rows() == 0)
       throw DimensionError(what, "must be square and non-empty");
     free_workspace();
+    analysed_ = factored_ = false;
+    if (A.nonZeros() == 0)
+      throw NumericalError("CHOLMOD could not factorise " + what + ": it has no stored entry (zero matrix)");
     this->analyzePattern(A);
+    if (this->m_cholmodFactor == nullptr || this->info() != Eigen::Success)
+      throw NumericalError("CHOLMOD symbolic analysis of " + what + " failed (status " +
+                           std::to_string(this->cholmod().status) + ")");
     analysed_ = true;
     n_ = A.rows();
     nnz_ = A.nonZeros();
@@ -86,6 +92,7 @@ class SparseCholesky : public Eigen::CholmodDecomposition<Eigen::SparseMatrix<do
 
   /// x = A^-1 b without heap allocation after the first call. b and x may alias.
   void solve_into(const Eigen::Ref<const Eigen::VectorXd>& b, Eigen::Ref<Eigen::VectorXd> x) {
+    if (!factored_) throw NumericalError("SparseCholesky::solve_into: no successful factorisation");
     if (b.size() != n_ || x.size() != n_) throw DimensionError("b", "size must match the factorised matrix");
     cholmod_dense B;
     B.nrow = static_cast<std::size_t>(n_);
@@ -108,13 +115,15 @@ class SparseCholesky : public Eigen::CholmodDecomposition<Eigen::SparseMatrix<do
 
  private:
   void numeric(const SparseMatrix& A, const std::string& what) {
+    factored_ = false;
     this->factorize(A);
     if (this->info() != Eigen::Success) {
       const long long minor =
           this->m_cholmodFactor ? static_cast<long long>(this->m_cholmodFactor->minor) : -1;
       throw NumericalError("CHOLMOD could not factorise " + what +
                            ": not positive definite (non-positive pivot at column " +
-                           std::to_string(minor) + " of " + std::to_string(static_cast<long long>(n_)) + ")");
+                           std::to_string(minor) + " of " + std::to_string(static_cast<long long>(n_)) +
+                           "; the matrix is indefinite or singular)");
     }
     // A positive semidefinite but singular A (an unrestrained rigid-body
     // motion, a mechanism) may pass with a roundoff-sized pivot; reject it.
@@ -125,6 +134,7 @@ class SparseCholesky : public Eigen::CholmodDecomposition<Eigen::SparseMatrix<do
         << rc << " <= n eps): is every rigid-body motion restrained?";
       throw NumericalError(m.str());
     }
+    factored_ = true;
   }
 
   void free_workspace() {
@@ -133,7 +143,7 @@ class SparseCholesky : public Eigen::CholmodDecomposition<Eigen::SparseMatrix<do
     if (E_) cholmod_free_dense(&E_, &this->cholmod());
   }
 
-  bool analysed_ = false;
+  bool analysed_ = false, factored_ = false;
   Eigen::Index n_ = 0, nnz_ = 0;
   cholmod_dense* X_ = nullptr;
   cholmod_dense* Y_ = nullptr;
