@@ -11,6 +11,7 @@
 #include <random>
 #include <unsupported/Eigen/MatrixFunctions>
 
+#include "adastab/control/lyapunov_switching.hpp"
 #include "adastab/plants/beam_moving_load.hpp"
 
 namespace {
@@ -292,6 +293,39 @@ TEST(BeamMovingLoad, SupportLayoutsAndAssumption35) {
               sa_max, sa_eq, sa_lit, sa_min);
   EXPECT_EQ(adastab::plants::support_layout_from_string("equidistant"), SupportLayout::equidistant);
   expect_invalid("layout", [] { adastab::plants::support_layout_from_string("random"); });
+}
+
+// The plant feeds the Lyapunov switching law unchanged (dimensions of B_z
+// against the disturbance model's output, gamma = [s, v]) in both units; with
+// the equidistant layout its constructor rejects u0 (Assumption 3.5).
+TEST(BeamMovingLoad, FeedsTheLyapunovSwitchingLaw) {
+  using Output = BeamMovingLoad<double>::LoadOutput;
+  const BeamMovingLoad<double> beam;
+  const Vec x = static_state(beam, 30.0);
+  for (BeamControlUnits units : {BeamControlUnits::normalised, BeamControlUnits::physical}) {
+    for (Output out : {Output::full, Output::modal}) {
+      const auto bp = beam.bilinear_plant(units, out);
+      adastab::LyapunovSwitching<double> ls(bp.A, bp.B, bp.B_z, bp.u_min, bp.u_max, bp.Q,
+                                            beam.passive_control(units), beam.disturbance_model(out));
+      const Vec g = beam.disturbance_parameters(30.0, 13.0);
+      const Vec u = ls.update(adastab::ControllerInput<double>(0.0, x, Vec(), g));
+      ASSERT_EQ(u.size(), 4);
+      for (int j = 0; j < 4; ++j) {
+        EXPECT_TRUE(u(j) == bp.u_min(j) || u(j) == bp.u_max(j)) << u(j);  // bang-bang
+      }
+    }
+  }
+  BeamParameters<double> p;
+  p.support_fractions = adastab::plants::support_fractions<double>(SupportLayout::equidistant);
+  const BeamMovingLoad<double> eq(p);
+  const auto bp = eq.bilinear_plant();
+  try {
+    adastab::LyapunovSwitching<double> ls(bp.A, bp.B, bp.B_z, bp.u_min, bp.u_max, bp.Q, eq.passive_control(),
+                                          eq.disturbance_model());
+    ADD_FAILURE() << "expected NotWellPosedError: mode 5 undamped";
+  } catch (const adastab::NotWellPosedError& e) {
+    EXPECT_EQ(e.argument(), "u0") << e.what();
+  }
 }
 
 // x'Qx = int_0^L w^2 dxi (Eq. (5.79)), checked by composite Simpson quadrature.

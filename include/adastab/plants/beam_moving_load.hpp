@@ -50,9 +50,10 @@
 // controlled, A + sum u0_j B_j is not Hurwitz for any u0 and Assumption 3.5
 // of the Lyapunov switching law fails. Default here: SupportLayout::staggered,
 // a_j = 0.205 j L = 0.205, 0.41, 0.615, 0.82 L (the table's 0.205 read as the
-// spacing), which damps all modes up to l = 39 (mode 40 has sin(40 pi 0.205 j)
-// = sin(8.2 pi j) != 0 as well; the first structurally undamped mode is
-// l = 200). Both other readings are options (SupportLayout::equidistant,
+// spacing): mode l has a node at every support only if 0.205 l is an integer,
+// i.e. l = 200, 400, ...; of the first five modes mode 5 is the most weakly
+// coupled (max_j |sin(5 pi a_j/L)| = 0.31, against 0.96-0.99 for modes 1-4).
+// Both other readings are options (SupportLayout::equidistant,
 // SupportLayout::table_literal) and any fractions can be given.
 //
 // Load motions (Eqs. (5.91)-(5.94), Table 5.13, thesis-notes item 20)
