@@ -30,13 +30,15 @@
 //    by Eigen's SparseLU (COLAMD) for other Scalar types. NOTE the transpose
 //    in the first term: the thesis prints I (x) A~ + A~' (x) I, which is the
 //    operator of A~ P + P A~ (not a Lyapunov operator, and its solution is not
-//    symmetric); with (3.93)'s vec, vec(A~' P) = (I (x) A~') vec P and
-//    vec(P A~) = (A~' (x) I) vec P. X is not symmetric (A~ is not), so
+//    symmetric); with the column-stacking vec, vec(A~' P) = (I (x) A~') vec P
+//    and vec(P A~) = (A~' (x) I) vec P. (Eq. 3.93 displays a row-stacking
+//    order; with it the correct sum is the same and the printed one is the
+//    operator of A~' P + P A~', so the typo stands under either reading.) X is not symmetric (A~ is not), so
 //    CHOLMOD (symmetric positive definite only) does not apply; forming the
 //    normal equations X'X to make it applicable would square the condition
 //    number, so we do not. KroneckerSolver::Auto uses the sparse path when
 //    N^2 >= options.sparse_threshold. The dense path was faster at every size
-//    measured, 11-13x for a banded A and 40-1800x for a dense A at N = 10..80
+//    measured, 11-65x for a banded A and 43-1800x for a dense A at N = 10..80
 //    (docs/baselines_semi_active.md): the LU of the Kronecker sum fills in
 //    (O(N^4)-O(N^6) work against O(N^3)). So the default threshold never
 //    selects it; the sparse path is an independent check of the dense one and
