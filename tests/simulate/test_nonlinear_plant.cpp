@@ -12,7 +12,10 @@
 #include <random>
 #include <stdexcept>
 
+#include "adastab/simulate/function_controller.hpp"
 #include "adastab/simulate/linear_plant.hpp"
+#include "adastab/simulate/loop.hpp"
+#include "adastab/simulate/metrics.hpp"
 #include "support/random_systems.hpp"
 
 namespace {
@@ -136,6 +139,46 @@ TEST(NonlinearPlant, AnalyticJacobianGivesTheSameTrajectory) {
   EXPECT_GT(dq_evals, 0);
   EXPECT_GT(an_calls, 0);
   EXPECT_EQ(an_evals, 0);
+}
+
+TEST(NonlinearPlant, InTheLoopWithAnEventItMatchesTheExactLinearLoop) {
+  // x' = A x + B u + Bz z under u = -K x, z = sin t (first-order held), A
+  // switching at Ts = 1.23 (between samples) and a state reset at 2.0.
+  Mat A(2, 2), A2(2, 2);
+  A << 0, 1, -4, -0.2;
+  A2 << 0, 1, -1, -0.2;
+  const Mat B = (Mat(2, 1) << 0, 1).finished(), Bz = (Mat(2, 1) << 0, 0.5).finished();
+  const Mat K = (Mat(1, 2) << 1.0, 0.8).finished();
+  const Vec x0 = (Vec(2) << 0.3, 0).finished();
+  auto run = [&](adastab::simulate::Plant<double>& plant, std::function<void(adastab::simulate::Plant<double>&)> change) {
+    plant.set_state(x0);
+    auto c = adastab::simulate::FunctionController<double>::state_feedback(K);
+    adastab::simulate::LoopOptions<double> o;
+    o.sample_time = 0.01, o.end_time = 3.0, o.show_progress = false;
+    adastab::simulate::SampledDataLoop<double> loop(plant, c, o);
+    loop.set_disturbance([](double t, Eigen::Ref<Vec> z) { z(0) = std::sin(t); });
+    loop.add_parameter_change(1.23, change).add_state_reset(2.0, x0);
+    return loop.run();
+  };
+  LinearPlant<double> exact(A, B, Bz);
+  const auto re = run(exact, [&](adastab::simulate::Plant<double>& p) { static_cast<LinearPlant<double>&>(p).set_A(A2); });
+  // z enters f as the loop's first-order hold, as in the exact plant.
+  auto f_of = [&](const Mat& Am) {
+    return [Am, B, Bz](double, const CRef& x, const CRef& u, const CRef& z, Eigen::Ref<Vec> dx) {
+      dx.noalias() = Am * x + B * u + Bz * z;
+    };
+  };
+  NonlinearPlant<double> cv(2, 1, 1, f_of(A), tolerances(1e-10, 1e-12));
+  const auto rc = run(cv, [&](adastab::simulate::Plant<double>& p) { static_cast<NonlinearPlant<double>&>(p).set_dynamics(f_of(A2)); });
+  ASSERT_TRUE(re.completed() && rc.completed()) << re.message << rc.message;
+  const double dx = (rc.record.states() - re.record.states()).cwiseAbs().maxCoeff();
+  const auto te = adastab::simulate::total_cost(re), tc = adastab::simulate::total_cost(rc);
+  const auto be = adastab::simulate::cost_between(re, 0.0, 1.23), bc = adastab::simulate::cost_between(rc, 0.0, 1.23);
+  std::printf("loop CVODE vs exact: max |dx| %.2e, J %.12g vs %.12g, J(0, Ts) %.12g vs %.12g\n", dx, tc.J, te.J, bc.J,
+              be.J);
+  EXPECT_LT(dx, 1e-8);
+  EXPECT_NEAR(tc.J, te.J, 1e-7 * te.J);
+  EXPECT_NEAR(bc.J, be.J, 1e-7 * be.J);
 }
 
 TEST(NonlinearPlant, OutputFunctionAndDerivative) {
