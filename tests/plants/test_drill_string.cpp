@@ -357,6 +357,38 @@ TEST(DrillStringError, JacobianMatchesFiniteDifferences) {
   }
 }
 
+TEST(DrillStringError, SuppliedNoiseAndFrozenPhasesForALoop) {
+  const DrillStringParameters<> p;
+  const DrillStringPlant<> plant(p, drill_string_scenario("noise_200", 5));
+  std::srand(11);
+  const Vec eps = Vec::Random(9);
+  const double t = 0.4321, ue = 3.0;
+  Vec w(1), d1(9), d2(9), d3(9), z1(1), z2(1);
+  plant.noise(t, w);
+  EXPECT_EQ(w(0), plant.scenario().channels[0].noise_at(t));
+  EXPECT_NE(w(0), 0.0);
+  plant.rhs(t, eps, ue, d1);
+  plant.rhs(t, eps, ue, w, d2);
+  EXPECT_EQ((d1 - d2).norm(), 0.0);
+  plant.rhs(t, eps, ue, Vec::Zero(1), d3);
+  EXPECT_LT((d1 - d3 - plant.Bz().col(0) * w(0)).norm(), 1e-12 * d1.norm());
+  plant.disturbance(t, eps, z1);
+  plant.disturbance(t, eps, w, z2);
+  EXPECT_EQ(z1(0), z2(0));
+  // Frozen phases of the switched friction: time-invariant copies.
+  const DrillStringPlant<> sw(p, drill_string_scenario("switched_friction"));
+  const auto before = sw.frozen_at(0.0), after = sw.frozen_at(1.0);
+  EXPECT_TRUE(before.event_times().empty());
+  EXPECT_EQ(before.u_d(), sw.u_d());
+  EXPECT_EQ(after.reference_friction()(0), sw.reference_friction()(0));
+  sw.rhs(0.5, eps, ue, d1);
+  before.rhs(1.0, eps, ue, d2);  // at the switch instant: still the first stage
+  EXPECT_EQ((d1 - d2).norm(), 0.0);
+  sw.rhs(5.0, eps, ue, d1);
+  after.rhs(0.5, eps, ue, d2);
+  EXPECT_EQ((d1 - d2).norm(), 0.0);
+}
+
 // ---- Qualitative behaviour: stick-slip without control ------------------------
 
 TEST(DrillStringOpenLoop, LinearisedStabilityAtTheSetpoint) {
@@ -404,14 +436,14 @@ TEST(DrillStringOpenLoop, SecondStageFrictionGivesAStickSlipLimitCycle) {
   bool in_stick = true, slipping_seen = false;
   double wmax_late = -1e9, wmin_late = 1e9;
   for (long i = 0; i < n; ++i) {
-    rk.step(f, i * h, h, eps);
+    rk.step(f, static_cast<double>(i) * h, h, eps);
     const double w = plant.channel_speed(0, eps);
     ASSERT_TRUE(std::isfinite(w));
     const bool st = std::abs(w) < wc;
     if (st && !in_stick && slipping_seen) ++stick_entries;
     if (!st && std::abs(w) > 1.0) slipping_seen = true;
     in_stick = st;
-    if (i * h > 1.5) {
+    if (static_cast<double>(i) * h > 1.5) {
       wmax_late = std::max(wmax_late, w);
       wmin_late = std::min(wmin_late, w);
     }

@@ -744,7 +744,17 @@ struct DrillStringMetricWeights {
 /// Input: u_eps = u - u_d (the controller's output); the voltage limits in
 /// these coordinates are [u_min - u_d, u_max - u_d] (thesis-notes item 13:
 /// the ABSOLUTE voltage is clipped to [-200, 200] V).
-/// rhs(), jacobian(), disturbance(), kink_functions() do not allocate.
+/// rhs(), jacobian(), disturbance(), noise(), kink_functions() do not allocate.
+///
+/// Piecewise-constant-in-time pieces (the friction phase of a schedule, the
+/// held noise) are discontinuous at sampling instants / switch instants. The
+/// time-based overloads are right-continuous there, which is what a sampled
+/// measurement at t_k needs; but an implicit integrator of [t_k, t_{k+1}]
+/// evaluates f at t_{k+1} itself. For exact interval semantics a loop should
+///  * hold the noise as an input: sample noise(t_k) and pass it, held, to the
+///    noise-taking rhs()/disturbance() overloads;
+///  * switch the phase by an event: integrate with frozen_at(0) and swap to
+///    frozen_at(t_s) at the switch instant t_s (event_times()).
 template <typename Scalar = double>
 class DrillStringPlant {
  public:
@@ -853,14 +863,25 @@ class DrillStringPlant {
   /// z_j = T_j(t, w_d + eps_{4+b_j}) + noise_j(t) - T_ref_j (Eq. (5.19));
   /// sweep: z = amplitude sin(2 pi f t). This is what the controller measures.
   void disturbance(Scalar t, const Eigen::Ref<const Vector>& eps, Eigen::Ref<Vector> z) const {
-    if (s_.kind == DisturbanceKind::Sinusoid) {
-      z(0) = s_.amplitude * std::sin(Scalar(2) * Scalar(3.14159265358979323846) * s_.frequency * t);
-      return;
-    }
-    for (std::size_t j = 0; j < s_.channels.size(); ++j) {
-      const Eigen::Index jj = static_cast<Eigen::Index>(j);
-      z(jj) = s_.channels[j].torque(t, channel_speed(jj, eps)) - T_ref_(jj);
-    }
+    for (Eigen::Index j = 0; j < Bz_.cols(); ++j) z(j) = channel_z(j, t, eps, own_noise(j, t));
+  }
+  /// As above with the noise values supplied by the caller (size
+  /// disturbance_size(); the channels' own generators are not used). For a
+  /// loop that holds the noise as a zero-order-held input over each sampling
+  /// interval (see noise()).
+  void disturbance(Scalar t, const Eigen::Ref<const Vector>& eps, const Eigen::Ref<const Vector>& noise,
+                   Eigen::Ref<Vector> z) const {
+    for (Eigen::Index j = 0; j < Bz_.cols(); ++j) z(j) = channel_z(j, t, eps, noise(j));
+  }
+
+  /// The channels' noise values at t (size disturbance_size(); 0 for a
+  /// noise-free channel): held over [k hold, (k+1) hold). Sampled at t_k and
+  /// held by the loop, then passed to the noise-taking rhs()/disturbance(),
+  /// the step [t_k, t_k + h] sees one value throughout -- with the
+  /// time-based overloads an implicit integrator that evaluates f at the
+  /// right end t_{k+1} would see the next period's value there.
+  void noise(Scalar t, Eigen::Ref<Vector> w) const {
+    for (Eigen::Index j = 0; j < Bz_.cols(); ++j) w(j) = own_noise(j, t);
   }
 
   /// eps' = A eps + B u_eps + Bz z(t, eps) (Eq. (5.16), exact).
@@ -868,19 +889,38 @@ class DrillStringPlant {
     eps_dot.noalias() = A_ * eps;
     eps_dot(8) += B_(8) * u_eps;
     for (Eigen::Index j = 0; j < Bz_.cols(); ++j) {
-      Scalar zj;
-      if (s_.kind == DisturbanceKind::Sinusoid)
-        zj = s_.amplitude * std::sin(Scalar(2) * Scalar(3.14159265358979323846) * s_.frequency * t);
-      else
-        zj = s_.channels[static_cast<std::size_t>(j)].torque(t, channel_speed(j, eps)) - T_ref_(j);
       const int b = bodies_[static_cast<std::size_t>(j)];
-      eps_dot(4 + b) += Bz_(4 + b, j) * zj;
+      eps_dot(4 + b) += Bz_(4 + b, j) * channel_z(j, t, eps, own_noise(j, t));
     }
   }
   /// Vector-input overload (u_eps of size 1).
   void rhs(Scalar t, const Eigen::Ref<const Vector>& eps, const Eigen::Ref<const Vector>& u_eps,
            Eigen::Ref<Vector> eps_dot) const {
     rhs(t, eps, u_eps(0), eps_dot);
+  }
+  /// With caller-supplied noise values (size disturbance_size()), see noise().
+  void rhs(Scalar t, const Eigen::Ref<const Vector>& eps, Scalar u_eps, const Eigen::Ref<const Vector>& noise,
+           Eigen::Ref<Vector> eps_dot) const {
+    eps_dot.noalias() = A_ * eps;
+    eps_dot(8) += B_(8) * u_eps;
+    for (Eigen::Index j = 0; j < Bz_.cols(); ++j) {
+      const int b = bodies_[static_cast<std::size_t>(j)];
+      eps_dot(4 + b) += Bz_(4 + b, j) * channel_z(j, t, eps, noise(j));
+    }
+  }
+
+  /// A copy whose friction parameters are, for all t, those in force at
+  /// `t_phase` (reference motion, u_d, T_ref unchanged; no event times).
+  /// For a loop that switches the friction by a parameter-change event at the
+  /// switch instant: integrate [t_k, t_{k+1}] with the phase of t_k even where
+  /// the integrator evaluates f at t_{k+1} = the switch instant.
+  DrillStringPlant frozen_at(Scalar t_phase) const {
+    DrillStringPlant c(*this);
+    for (auto& ch : c.s_.channels) {
+      const FrictionParameters<Scalar> p = ch.params_at(t_phase);
+      ch.schedule = {{Scalar(0), p}};
+    }
+    return c;
   }
 
   /// d rhs / d eps = A + sum_j Bz_j T_j'(w_j) e_{4+b_j}' (9 x 9, dense). The
@@ -938,6 +978,17 @@ class DrillStringPlant {
   }
 
  private:
+  Scalar own_noise(Eigen::Index j, Scalar t) const {
+    return s_.kind == DisturbanceKind::Sinusoid ? Scalar(0) : s_.channels[static_cast<std::size_t>(j)].noise_at(t);
+  }
+  // z_j without the generator's noise, plus `noise`.
+  Scalar channel_z(Eigen::Index j, Scalar t, const Eigen::Ref<const Vector>& eps, Scalar noise) const {
+    if (s_.kind == DisturbanceKind::Sinusoid)
+      return s_.amplitude * std::sin(Scalar(2) * Scalar(3.14159265358979323846) * s_.frequency * t) + noise;
+    return friction_torque(s_.channels[static_cast<std::size_t>(j)].params_at(t), channel_speed(j, eps)) + noise -
+           T_ref_(j);
+  }
+
   DrillStringParameters<Scalar> p_;
   DrillStringScenario<Scalar> s_;
   std::vector<int> bodies_;
