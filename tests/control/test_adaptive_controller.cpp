@@ -86,6 +86,22 @@ TEST(AdaptiveController, NonFiniteInputHoldsLastControl) {
   EXPECT_EQ(c.diagnostics().fallback_count, 2);
 }
 
+TEST(AdaptiveController, NonFiniteFirstInputUsesFallbackLaw) {
+  // Nothing to hold yet: the defined fallback law (7), not 0 (which may lie
+  // outside a semi-active box). After reset() the same holds again.
+  StaticGain c(gain());
+  Vec x(3), z(1);
+  x << std::numeric_limits<double>::quiet_NaN(), 0, 0;
+  z << 0;
+  EXPECT_EQ(c.update({0.0, x, z}), Vec::Constant(2, 7.0));
+  EXPECT_EQ(c.diagnostics().fallback_reason, FallbackReason::NonFiniteInput);
+  x(0) = 1;
+  c.update({0.01, x, z});
+  c.reset();
+  x(0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(c.update({0.0, x, z}), Vec::Constant(2, 7.0));
+}
+
 TEST(AdaptiveController, NonFiniteControlUsesFallbackLaw) {
   StaticGain c(gain());
   Vec x(3), z(1);

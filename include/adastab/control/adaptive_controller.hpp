@@ -154,9 +154,16 @@ class AdaptiveController {
                         in.disturbance.allFinite() && in.parameters.allFinite() &&
                         in.measurement.allFinite();
     if (!finite) {
-      // No law can be evaluated on a NaN state: hold the last control.
+      // No law can be evaluated on a NaN state: hold the last control. Before
+      // any control was computed there is none to hold: the defined fallback
+      // law (e.g. a passive u0 inside the box, where 0 may lie outside it).
       set_fallback(FallbackReason::NonFiniteInput);
-      u_ = u_last_;
+      if (has_control_) {
+        u_ = u_last_;
+      } else {
+        fallback_control(in, u_);
+        if (!u_.allFinite()) u_.setZero();
+      }
     } else {
       compute_control(in, u_);
       if (!u_.allFinite()) {
@@ -167,6 +174,7 @@ class AdaptiveController {
     }
     apply_saturation();
     u_last_ = u_;
+    has_control_ = true;
     ++diag_.updates;
     if (diag_.fallback_active) ++diag_.fallback_count;
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -179,6 +187,7 @@ class AdaptiveController {
   void reset() {
     u_.setZero();
     u_last_.setZero();
+    has_control_ = false;
     diag_.updates = 0;
     diag_.fallback_count = 0;
     diag_.fallback_active = false;
@@ -252,6 +261,7 @@ class AdaptiveController {
   Vector u_, u_last_;
   Vector lower_, upper_;
   bool saturate_ = false;
+  bool has_control_ = false;  ///< an update() has produced a control since construction/reset
   Diagnostics diag_;
 };
 
