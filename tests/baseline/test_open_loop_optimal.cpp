@@ -446,6 +446,23 @@ TEST(OpenLoopOptimal, ProblemFromLyapunovSwitchingPlantDescription) {
   EXPECT_EQ(c.cost(U), c2.cost(U));
 }
 
+// A cost that overflows stops the start (FORCED_STOP): reported, not hidden.
+TEST(OpenLoopOptimal, NonFiniteCostIsReportedAsForcedStop) {
+  Problem pb;
+  pb.plant.A = Mat::Constant(1, 1, 900.0);  // e^{900} overflows double
+  pb.plant.B = {Mat::Constant(1, 1, 1.0)};
+  pb.Q = Mat::Identity(1, 1);
+  pb.x0 = Vec::Ones(1);
+  pb.h = 1.0;
+  pb.intervals = 2;
+  OpenLoopCost<double> cost(pb);
+  const auto r = solve_open_loop_optimal(cost);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.status, nlopt::FORCED_STOP);
+  EXPECT_FALSE(std::isfinite(r.cost));
+  EXPECT_EQ(r.u, Mat::Zero(1, 2));  // the start point (centre of the box)
+}
+
 // ---------------------------------------------------------------------------
 // Preconditions: each violation throws the documented type naming the argument.
 // ---------------------------------------------------------------------------

@@ -3,6 +3,8 @@
 // near-optimality yardstick of thesis Sec. 5.3 ("comparative control 2",
 // the explicit problem (2.3) without approximating the disturbance).
 //
+// Component: adastab::optimize (NLopt); adastab::adastab links it.
+//
 // Problem (Eq. (2.3) with the plant (2.37) / (3.69) and the cost (2.39),
 // (5.78)). Plant, continuous time, bilinear in the control as in
 // control/lyapunov_switching.hpp, plus an optional affine (active) input:
@@ -226,11 +228,16 @@ class OpenLoopCost {
     return J_;
   }
 
-  /// J(U) and dJ/dU (m x N, written to grad, which is resized).
+  /// J(U) and dJ/dU (m x N, written to grad, which is resized; NaN when J is not finite).
   Scalar cost_and_gradient(const Eigen::Ref<const Matrix>& U, Matrix& grad,
                            GradientMethod method = GradientMethod::Adjoint) {
     check_u(U);
     forward(U);
+    if (!std::isfinite(static_cast<double>(J_))) {
+      // Overflowed trajectory: no meaningful gradient (and no inf into the scalings).
+      grad.setConstant(m_, N_, std::numeric_limits<Scalar>::quiet_NaN());
+      return J_;
+    }
     grad.setZero(m_, N_);
     backward(U, grad, method);
     return J_;
