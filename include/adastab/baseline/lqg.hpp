@@ -1,0 +1,279 @@
+// adastab/baseline/lqg.hpp -- the LQG regulator = steady-state Kalman filter
+// + LQR gain (thesis Algorithm 5.1, Eqs. (5.23)-(5.25) for the drill string of
+// Sec. 5.1; Eqs. (5.46)-(5.48), (5.51), (5.54)-(5.55) for the building of
+// Sec. 5.2), an OUTPUT-FEEDBACK AdaptiveController.
+//
+// Per sampling instant t_k (Algorithm 5.1 with thesis-notes item 13: B_D
+// u(k-1) once, L -> C, the standard steady-state filter of estimate/kalman.hpp):
+//  no delay:  x^(k|k-1) = Ad x^(k-1|k-1) + Bd u(k-1) + Bzd z(k-1)
+//             x^(k|k)   = x^(k|k-1) + M (y(k) - C x^(k|k-1) - Dz z(k))
+//             u(k)      = -K x^(k|k)                          (Eq. (5.54))
+//  one-sample measurement delay (Sec. 5.2, tau = h; the sample at t_k is
+//  y(k-1)): x^(k-1|k-1) = x^(k-1|k-2) + M (y(k-1) - C x^(k-1|k-2) - D u(k-1)
+//             - Dz z(k-1)),  x^(k|k-1) = Ad x^(k-1|k-1) + Bd u(k-1) + Bzd z(k-1),
+//             u(k) = -K x^(k|k-1)                             (Eq. (5.46))
+// K is an LQR gain of the filter's discrete plant (Ad, Bd): by default the
+// DARE gain of (Ad, Bd, Qd, Rd) -- the thesis' Eqs. (5.24)/(5.55) with Q and
+// R per sample -- or any constant gain of an LqrDesign (e.g. the exactly
+// sampled cost of lqr_gain(A, B, Q, R, h)). By the separation principle the
+// closed loop's eigenvalues are eig(Ad - Bd K) and eig(Ad - L C) (both forms).
+//
+// The known input u of the filter is the control APPLIED over the last
+// interval, i.e. after the base class's saturation: the base class stores the
+// clipped control as last_control() before the next compute_control(), and
+// that is what is fed to the time update (the estimate therefore stays
+// consistent with the plant while the actuator saturates, e.g. the
+// [-200, 200] V limit of Sec. 5.1). z is in.disturbance: the measured
+// disturbance (the ground acceleration of Sec. 5.2), a known filter input.
+//
+// Inputs read: in.measurement (y, size ny = C.rows()) and in.disturbance
+// (size nz + options.ignored_disturbance_channels; the first nz channels feed
+// the filter, the rest are ignored so that a scenario can pass the same
+// inputs to every controller). With options.measurement_source = State the
+// controller reads in.state as y instead (state_size() = n, measurement_size()
+// = 0; C must be n x n, e.g. the full-state measurement y = x + v of Sec. 5.1,
+// Eq. (5.23), where the loop adds the sensor noise to the state).
+//
+// Initial estimate (not stated by the thesis; thesis-notes item 13): by
+// default the first sample, x^ = C^+ (y - D u - Dz z) (exact for C = I);
+// options.initial_estimate = Prior uses the prior mean options.x0 (default 0)
+// and corrects it with the first sample. Before the first update the known
+// inputs u(-1), z(-1) are taken as zero (plant at rest).
+//
+// Skipped samples: when the base class skipped instants (non-finite input:
+// last control held, compute_control not called), the next update first
+// propagates the estimate through the missed intervals with the held control
+// and the last measured z, without measurements (the sample count comes from
+// diagnostics().updates, which counts every update()).
+//
+// Fallback (never NaN): if the estimate or the control becomes non-finite
+// (overflow) or the filter throws, u = 0 is applied (NonFiniteControl /
+// SolverFailed) and the estimate is re-initialised at the next update.
+// diagnostics(): state_gain = K (m x n), spectral_radius = max(rho(Ad - Bd K),
+// rho(Ad - L C)) (the separated closed loop), phase "estimating".
+//
+// Run time: two or three matrix-vector products of size n x n and n x ny; no
+// allocation after construction.
+//
+// Preconditions (constructor): those of estimate::SteadyStateKalman for the
+// model ("model.*", "(Ad, C)", "(Ad, G W G')") and of lqr_gain for (Ad, Bd,
+// Qd, Rd, options.lqr) ("Ad", "Bd", "Qd", "Rd", "(Ad, Bd)", "(Ad, Qd)");
+// model.Bd with >= 1 column ("model.Bd"); model.D = 0 unless the delay is
+// one sample ("model.D": without the delay u(k) would depend on itself
+// through y(k)); options.lqr.horizon not TimeVarying ("options.lqr.horizon");
+// a given design with K of size m x n ("design.K"); options.x0 empty or n
+// finite ("options.x0"); ignored_disturbance_channels, parameter_size >= 0;
+// measurement_source = State requires C n x n ("model.C").
+// @throws DimensionError, InvalidArgument, NotWellPosedError, NumericalError.
+#pragma once
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <exception>
+#include <string>
+
+#include "adastab/baseline/lqr.hpp"
+#include "adastab/control/adaptive_controller.hpp"
+#include "adastab/core/checks.hpp"
+#include "adastab/core/error.hpp"
+#include "adastab/estimate/kalman.hpp"
+
+namespace adastab {
+namespace baseline {
+
+enum class LqgInitialEstimate {
+  FirstMeasurement,  ///< x^ = C^+ (y - D u - Dz z) from the first sample (default)
+  Prior,             ///< prior mean options.x0, corrected by the first sample
+};
+
+enum class LqgMeasurementSource {
+  Measurement,  ///< y = in.measurement (output feedback, state_size() = 0)
+  State,        ///< y = in.state (C n x n; e.g. noisy full state, Sec. 5.1)
+};
+
+template <typename Scalar>
+struct LqgOptions {
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  /// Filter options: measurement delay (None / OneSample), dual-DARE options.
+  estimate::KalmanOptions<Scalar> kalman;
+  /// Regulator options of the (Qd, Rd) constructor: N, horizon (Infinite or
+  /// Receding), Riccati options. Its disturbance_size/parameter_size are not used.
+  LqrOptions<Scalar> lqr;
+  LqgInitialEstimate initial_estimate = LqgInitialEstimate::FirstMeasurement;
+  /// Prior mean for LqgInitialEstimate::Prior (empty = 0).
+  Vector x0;
+  LqgMeasurementSource measurement_source = LqgMeasurementSource::Measurement;
+  /// Trailing channels of in.disturbance that the filter does not use.
+  Eigen::Index ignored_disturbance_channels = 0;
+  /// Size of in.parameters (read and ignored).
+  Eigen::Index parameter_size = 0;
+};
+
+template <typename Scalar>
+class Lqg final : public AdaptiveController<Scalar> {
+  using Base = AdaptiveController<Scalar>;
+
+ public:
+  using Vector = typename Base::Vector;
+  using Matrix = typename Base::Matrix;
+  using Input = typename Base::Input;
+  using Options = LqgOptions<Scalar>;
+  using Model = estimate::KalmanModel<Scalar>;
+  using Filter = estimate::SteadyStateKalman<Scalar>;
+  using Design = LqrDesign<Scalar>;
+
+  /// Filter model + LQR of (model.Ad, model.Bd) with stage cost (Qd, Rd,
+  /// options.lqr.N) -- Eqs. (5.24), (5.55).
+  template <typename DQ, typename DR>
+  Lqg(const Model& model, const Eigen::MatrixBase<DQ>& Qd, const Eigen::MatrixBase<DR>& Rd,
+      const Options& options = Options())
+      : Lqg(model, design_for(model, Matrix(Qd), Matrix(Rd), options), options) {}
+
+  /// Filter model + a constant gain designed elsewhere (design.K, m x n).
+  Lqg(const Model& model, Design design, const Options& options = Options())
+      : Base(options.measurement_source == LqgMeasurementSource::State ? model.Ad.rows() : 0,
+             model.Bd.cols(), checked_channels(model, options), options.parameter_size),
+        filter_(model, options.kalman),
+        design_(std::move(design)),
+        opt_(options) {
+    init();
+  }
+
+  const char* name() const noexcept override { return "Lqg"; }
+  const Filter& filter() const noexcept { return filter_; }
+  const Design& design() const noexcept { return design_; }
+  const Options& options() const noexcept { return opt_; }
+  /// u = -K x^.
+  const Matrix& gain() const noexcept { return design_.K; }
+  /// The estimate of the current state used by the last update.
+  const Vector& estimate() const noexcept { return filter_.current_estimate(); }
+  /// max(rho(Ad - Bd K), rho(Ad - L C)).
+  Scalar closed_loop_spectral_radius() const noexcept { return rho_; }
+
+ protected:
+  void compute_control(const Input& in, Eigen::Ref<Vector> u) override {
+    const auto& y = opt_.measurement_source == LqgMeasurementSource::State ? in.state : in.measurement;
+    const auto z = in.disturbance.head(nz_);
+    const Vector& u_prev = this->last_control();  // the applied (saturated) control of the last interval
+    const long long k = this->diagnostics().updates;
+    try {
+      if (!started_) {
+        const bool first = opt_.initial_estimate == LqgInitialEstimate::FirstMeasurement;
+        if (delayed_) {
+          // The sample is y(k-1), taken with u = 0, z = 0 (at rest before the start).
+          if (first) filter_.initialize_from_measurement(y, zero_u_, zero_z_);
+          else filter_.correct(y, zero_u_, zero_z_);
+          filter_.predict(zero_u_, zero_z_);
+        } else {
+          if (first) filter_.initialize_from_measurement(y, zero_u_, z);  // D = 0 here
+          else filter_.correct(y, zero_u_, z);
+        }
+        started_ = true;
+      } else {
+        const long long gap = std::max<long long>(1, k - last_k_);
+        if (delayed_) {
+          for (long long i = 1; i < gap; ++i) {
+            filter_.skip_measurement();
+            filter_.predict(u_prev, z_prev_);
+          }
+          filter_.correct(y, u_prev, z_prev_);
+          filter_.predict(u_prev, z_prev_);
+        } else {
+          for (long long i = 0; i < gap; ++i) {
+            if (i > 0) filter_.skip_measurement();
+            filter_.predict(u_prev, z_prev_);
+          }
+          filter_.correct(y, zero_u_, z);  // D = 0: u(k) does not enter y(k)
+        }
+      }
+    } catch (const std::exception&) {
+      this->set_fallback(FallbackReason::SolverFailed);
+      u.setZero();
+      started_ = false;
+      return;
+    }
+    z_prev_ = z;
+    last_k_ = k;
+    u.noalias() = design_.K * filter_.current_estimate();
+    u = -u;
+  }
+
+  /// Only reached when the estimate overflowed: apply u = 0 and start the
+  /// filter afresh at the next update.
+  void fallback_control(const Input&, Eigen::Ref<Vector> u) override {
+    u.setZero();
+    started_ = false;
+  }
+
+  void do_reset() override {
+    reset_filter();
+    auto& d = this->mutable_diagnostics();
+    d.state_gain = design_.K;
+    d.spectral_radius = rho_;
+    d.phase = "estimating";
+  }
+
+ private:
+  static Design design_for(const Model& model, const Matrix& Qd, const Matrix& Rd, const Options& o) {
+    if (model.Bd.cols() < 1)
+      throw DimensionError("model.Bd", "must have >= 1 column (the LQG needs a control input)");
+    return lqr_gain(model.Ad, model.Bd, Qd, Rd, o.lqr);
+  }
+  static Eigen::Index checked_channels(const Model& model, const Options& o) {
+    if (o.ignored_disturbance_channels < 0)
+      throw InvalidArgument("options.ignored_disturbance_channels", "must be >= 0");
+    if (o.parameter_size < 0) throw InvalidArgument("options.parameter_size", "must be >= 0");
+    return model.Bzd.cols() + o.ignored_disturbance_channels;
+  }
+
+  void init() {
+    const Eigen::Index n = filter_.states(), m = filter_.inputs();
+    nz_ = filter_.disturbances();
+    if (m < 1) throw DimensionError("model.Bd", "must have >= 1 column (the LQG needs a control input)");
+    require_size("design.K", design_.K, m, n);
+    require_finite("design.K", design_.K);
+    if (design_.horizon == LqrHorizon::TimeVarying)
+      throw InvalidArgument("options.lqr.horizon",
+                            "must be Infinite or Receding (the LQG applies one constant gain)");
+    delayed_ = opt_.kalman.delay == estimate::MeasurementDelay::OneSample;
+    const auto& M = filter_.model();
+    if (!delayed_ && M.D.size() != 0 && M.D.cwiseAbs().maxCoeff() > Scalar(0))
+      throw InvalidArgument("model.D",
+                            "must be zero without a measurement delay (u(k) = -K x^(k|k) would depend "
+                            "on itself through y(k) = C x + D u(k)); use KalmanOptions::delay = OneSample");
+    if (opt_.measurement_source == LqgMeasurementSource::State) {
+      require_size("model.C", M.C, n, n);
+      this->set_measurement_size(0);
+    } else {
+      this->set_measurement_size(filter_.outputs());
+    }
+    if (opt_.x0.size() != 0) {
+      require_size("options.x0", opt_.x0, n, 1);
+      require_finite("options.x0", opt_.x0);
+    }
+    x0_ = opt_.x0.size() != 0 ? opt_.x0 : Vector::Zero(n);
+    zero_u_ = Vector::Zero(m);
+    zero_z_ = Vector::Zero(nz_);
+    z_prev_ = Vector::Zero(nz_);
+    rho_ = std::max(design_.spectral_radius, filter_.estimator_spectral_radius());
+    do_reset();
+  }
+  void reset_filter() {
+    filter_.reset(x0_);
+    z_prev_.setZero();
+    started_ = false;
+    last_k_ = -1;
+  }
+
+  Filter filter_;
+  Design design_;
+  Options opt_;
+  Eigen::Index nz_ = 0;
+  bool delayed_ = false, started_ = false;
+  long long last_k_ = -1;
+  Vector x0_, zero_u_, zero_z_, z_prev_;
+  Scalar rho_ = Scalar(0);
+};
+
+}  // namespace baseline
+}  // namespace adastab
