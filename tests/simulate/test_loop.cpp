@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <optional>
 #include <random>
@@ -429,6 +430,25 @@ TEST(Loop, SteppingIsAllocationFree) {
   const auto res = loop.run();
   ASSERT_TRUE(res.completed()) << res.message;
   EXPECT_EQ(allocations, 0);
+}
+
+TEST(Loop, BuildingSizedRunTiming) {
+  // The building study's size: 40 states, 20 inputs, 1 disturbance, h = 0.01 s, 5000 steps.
+  std::mt19937 rng(4);
+  const auto sys = adastab::test::mechanical_system<double>(20, 20, rng);
+  const Mat Bz = adastab::test::random_gaussian<double>(40, 1, rng);
+  LinearPlant<double> plant(sys.A, sys.B, Bz);
+  plant.set_state(Vec::Zero(40));
+  Ctrl c = Ctrl::state_feedback(Mat::Zero(20, 40));  // the open plant is stable; the gain product is still computed
+  SampledDataLoop<double> loop(plant, c, options(0.01, 50.0));
+  loop.set_disturbance([](double t, Eigen::Ref<Vec> z) { z(0) = std::sin(7 * t); });
+  const auto start = std::chrono::steady_clock::now();
+  const auto res = loop.run();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(res.completed()) << res.message;
+  EXPECT_EQ(res.record.size(), 5001);
+  std::printf("40-state plant, 5000 steps (setup included): %.3f s wall, %.1f us per step\n", s, 1e6 * s / 5000);
+  EXPECT_LT(s, 30.0);  // generous: a shared, loaded machine
 }
 
 TEST(Loop, SetupPreconditions) {
