@@ -77,6 +77,68 @@ TEST(Registry, MissingFieldIsNamed) {
             std::string::npos);
 }
 
+// One oscillator with a semi-active damper: x' = [v; -k q - u v] (+ force z).
+adastab::ControlProblem<double> damper_problem() {
+  adastab::ControlProblem<double> p;
+  p.A = Mat::Zero(2, 2);
+  p.A(0, 1) = 1;
+  p.A(1, 0) = -4;
+  Mat B1 = Mat::Zero(2, 2);
+  B1(1, 1) = -1;
+  p.bilinear = {B1};
+  p.Bz = Mat::Zero(2, 1);
+  p.Bz(1, 0) = 1;
+  p.u_min = Vec::Constant(1, 0.1);
+  p.u_max = Vec::Constant(1, 2.0);
+  p.u0 = Vec::Constant(1, 1.0);
+  p.Q = Mat::Identity(2, 2);
+  p.R = Mat::Identity(1, 1);
+  p.h = 0.05;
+  p.x0 = Vec::Ones(2);
+  p.disturbance_trajectory = Mat::Zero(1, 6);
+  p.S_abs = Mat(1, 2);
+  p.S_abs << 0, 1;
+  p.S_rel = p.S_abs;
+  return p;
+}
+
+TEST(Registry, SemiActiveControllersConstructByNameAndStayInTheBox) {
+  const auto r = adastab::baseline::default_registry<double>();
+  for (const char* name :
+       {"passive", "optimal_passive", "clipped_lqr", "skyhook", "lyapunov_switching", "open_loop_optimal"}) {
+    auto c = r.create(name, damper_problem());
+    ASSERT_TRUE(c) << name;
+    EXPECT_EQ(c->state_size(), 2) << name;
+    EXPECT_EQ(c->input_size(), 1) << name;
+    const Vec x = Vec::Ones(2);
+    const Vec u = c->update({0.0, x});
+    EXPECT_GE(u(0), 0.1 - 1e-12) << name;
+    EXPECT_LE(u(0), 2.0 + 1e-12) << name;
+  }
+  // Passive without u0: maximal damping.
+  auto p = damper_problem();
+  p.u0.resize(0);
+  EXPECT_DOUBLE_EQ(r.create("passive", p)->update({0.0, Vec::Ones(2)})(0), 2.0);
+  // The optimum of a constant damper is no worse than the bounds (closed forms in test_optimal_passive).
+  p = damper_problem();
+  p.S_rel.resize(0, 0);
+  EXPECT_NE(message_of([&] { r.create("skyhook", p); }).find("problem.S_rel"), std::string::npos);
+  p = damper_problem();
+  p.x0.resize(0);
+  EXPECT_NE(message_of([&] { r.create("open_loop_optimal", p); }).find("problem.x0"), std::string::npos);
+}
+
+TEST(Registry, LqrByNameMatchesItsDare) {
+  const auto r = adastab::baseline::default_registry<double>();
+  auto c = r.create("lqr", chain_problem());
+  EXPECT_EQ(c->disturbance_size(), 1);  // accepts the scenario's disturbance input
+  const Vec x = Vec::Ones(4), z = Vec::Zero(1);
+  const Vec u = c->update({0.0, x, z});
+  const Vec expected = -c->diagnostics().state_gain * x;
+  EXPECT_NEAR(u(0), expected(0), 1e-14);
+  EXPECT_LT(c->diagnostics().spectral_radius, 1.0);
+}
+
 TEST(Registry, LimitsBecomeSaturation) {
   const auto r = adastab::baseline::default_registry<double>();
   auto p = chain_problem();

@@ -10,16 +10,127 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
 #include "adastab/control/registry.hpp"
 
 namespace adastab {
 namespace baseline {
 
+namespace detail {
+/// Sizes of the inputs a semi-active scenario feeds (the Lyapunov switching
+/// law reads the measured load parameters); comparators accept and ignore them.
+template <typename Scalar>
+Eigen::Index semi_active_parameter_size(const ControlProblem<Scalar>& p) {
+  return p.disturbance_model ? p.disturbance_model->parameter_count() : 0;
+}
+template <typename Scalar>
+void require_semi_active(const ControlProblem<Scalar>& p, const char* name) {
+  namespace rg = adastab::detail::registry;
+  rg::require_given<Scalar>("A", p.A, name);
+  if (p.bilinear.empty())
+    throw InvalidArgument("problem.bilinear", std::string("must hold the semi-active matrices B_j for '") + name + "'");
+  rg::require_given<Scalar>("u_min", p.u_min, name);
+  rg::require_given<Scalar>("u_max", p.u_max, name);
+}
+}  // namespace detail
+
 /// Adds the comparators of the thesis to a registry.
 template <typename Scalar>
 void register_baselines(ControllerRegistry<Scalar>& r) {
-  (void)r;
+  using P = ControlProblem<Scalar>;
+  using Ptr = std::unique_ptr<AdaptiveController<Scalar>>;
+  namespace rg = adastab::detail::registry;
+  r.add(
+      "lqr",
+      // Reads A, B, Q, R, N, h, lqr (options); Bz only for the size of the ignored disturbance input.
+      [](const P& p) -> Ptr {
+        rg::require_given<Scalar>("A", p.A, "lqr");
+        rg::require_given<Scalar>("B", p.B, "lqr");
+        rg::require_sampling(p.h, "lqr");
+        auto o = p.lqr;
+        if (p.N.size() > 0) o.N = p.N;
+        o.disturbance_size = p.Bz.cols();
+        if (o.horizon != LqrHorizon::Infinite && o.horizon_steps == 0) o.horizon_steps = p.horizon;
+        auto c = std::make_unique<Lqr<Scalar>>(p.A, p.B, p.Q, p.R, p.h, o);
+        rg::apply_limits(p, *c);
+        return c;
+      },
+      "LQR of the sampled plant (exact sampled cost, DARE), or finite horizon (Sec. 5.4 comparator)");
+  r.add(
+      "passive",
+      // Reads A, bilinear, Bz, u_min, u_max, u0 (empty: u_max, maximal damping).
+      [](const P& p) -> Ptr {
+        detail::require_semi_active(p, "passive");
+        PassiveOptions<Scalar> o;
+        o.parameter_size = detail::semi_active_parameter_size(p);
+        const auto u0 = p.u0.size() > 0 ? p.u0 : p.u_max;
+        return std::make_unique<Passive<Scalar>>(p.A, p.bilinear, rg::disturbance_input(p), p.u_min, p.u_max, u0, o);
+      },
+      "constant semi-active control u0 (Sec. 5.3, comparative control 1: u0 = 1, maximal damping)");
+  r.add(
+      "optimal_passive",
+      // Reads A, bilinear, Bz, u_min, u_max, Q, optimal_passive (options).
+      [](const P& p) -> Ptr {
+        detail::require_semi_active(p, "optimal_passive");
+        const auto Bz = rg::disturbance_input(p);
+        const auto best = optimal_passive(p.A, p.bilinear, Bz, p.u_min, p.u_max, p.Q, p.optimal_passive);
+        PassiveOptions<Scalar> o;
+        o.parameter_size = detail::semi_active_parameter_size(p);
+        return std::make_unique<Passive<Scalar>>(p.A, p.bilinear, Bz, p.u_min, p.u_max, best, o);
+      },
+      "optimal constant semi-active control, Eqs. (3.88)-(3.96)");
+  r.add(
+      "clipped_lqr",
+      // Reads A, bilinear, Bz, u_min, u_max, Q, R, clipped_lqr (options).
+      [](const P& p) -> Ptr {
+        detail::require_semi_active(p, "clipped_lqr");
+        auto o = p.clipped_lqr;
+        o.parameter_size = detail::semi_active_parameter_size(p);
+        return std::make_unique<ClippedLqr<Scalar>>(p.A, p.bilinear, rg::disturbance_input(p), p.u_min, p.u_max, p.Q,
+                                                    p.R, o);
+      },
+      "clipped-optimal semi-active control (Dyke et al. 1996)");
+  r.add(
+      "skyhook",
+      // Reads A, bilinear, Bz, u_min, u_max, S_abs, S_rel, skyhook (options).
+      [](const P& p) -> Ptr {
+        detail::require_semi_active(p, "skyhook");
+        rg::require_given<Scalar>("S_abs", p.S_abs, "skyhook");
+        rg::require_given<Scalar>("S_rel", p.S_rel, "skyhook");
+        auto o = p.skyhook;
+        o.parameter_size = detail::semi_active_parameter_size(p);
+        return std::make_unique<Skyhook<Scalar>>(p.A, p.bilinear, rg::disturbance_input(p), p.u_min, p.u_max, p.S_abs,
+                                                 p.S_rel, o);
+      },
+      "skyhook semi-active damping (Karnopp 1974)");
+  r.add(
+      "open_loop_optimal",
+      // Reads A, bilinear and/or B (affine input), Bz, u_min, u_max, Q, R (optional), x0, h,
+      // disturbance_trajectory (n_d x N: the horizon is N h), open_loop_optimal (options).
+      [](const P& p) -> Ptr {
+        rg::require_given<Scalar>("A", p.A, "open_loop_optimal");
+        rg::require_given<Scalar>("x0", p.x0, "open_loop_optimal");
+        rg::require_given<Scalar>("disturbance_trajectory", p.disturbance_trajectory, "open_loop_optimal");
+        rg::require_sampling(p.h, "open_loop_optimal");
+        OpenLoopProblem<Scalar> pb;
+        pb.plant.A = p.A;
+        pb.plant.B = p.bilinear;
+        pb.plant.B_u = p.B.size() > 0 ? p.B : Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(p.A.rows(), 0);
+        pb.plant.B_z = rg::disturbance_input(p);
+        pb.Q = p.Q;
+        pb.R = p.R;
+        pb.x0 = p.x0;
+        pb.h = p.h;
+        pb.intervals = p.disturbance_trajectory.cols();
+        pb.disturbance = p.disturbance_trajectory;
+        pb.u_lower = p.u_min;
+        pb.u_upper = p.u_max;
+        const auto res = solve_open_loop_optimal(pb, p.open_loop_optimal);
+        return std::make_unique<OpenLoopOptimal<Scalar>>(res.u, p.h, p.A.rows(), 0,
+                                                         detail::semi_active_parameter_size(p));
+      },
+      "open-loop optimal control with the disturbance known in advance (Sec. 5.3, comparative control 2)");
 }
 
 /// A registry holding every built-in controller.

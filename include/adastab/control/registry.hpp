@@ -44,6 +44,13 @@
 #include "adastab/control/policy_iteration.hpp"
 #include "adastab/core/error.hpp"
 #include "adastab/identify/parametric.hpp"
+// The comparators' option types are fields of ControlProblem, so that one
+// problem value configures every controller a scenario may swap in.
+#include "adastab/baseline/clipped_lqr.hpp"
+#include "adastab/baseline/lqr.hpp"
+#include "adastab/baseline/open_loop_optimal.hpp"
+#include "adastab/baseline/optimal_passive.hpp"
+#include "adastab/baseline/skyhook.hpp"
 
 namespace adastab {
 
@@ -78,14 +85,22 @@ struct ControlProblem {
   int horizon = 300;  ///< finite-horizon designs: i_T steps
 
   // --- controller-specific data ---
-  Vector u0;      ///< semi-active base / passive control (physical units)
+  Vector u0;      ///< semi-active base / passive control (physical units; passive: empty = u_max)
   Matrix K0;      ///< policy iteration: initial stabilising gain, u = -K0 x
   std::shared_ptr<const identify::ParametricDisturbanceModel<Scalar>> disturbance_model;  ///< lyapunov_switching
+  Vector x0;                     ///< open_loop_optimal: initial state
+  Matrix disturbance_trajectory; ///< open_loop_optimal: n_d x N known z(k h), held over each interval
+  Matrix S_abs, S_rel;           ///< skyhook: m x n absolute / relative damper-velocity rows
 
   control::ArLqrFiniteOptions<Scalar> ar_lqr_finite;
   control::ArLqrInfiniteOptions<Scalar> ar_lqr_infinite;
   LyapunovSwitchingOptions<Scalar> lyapunov_switching;
   PolicyIterationOptions<Scalar> policy_iteration;
+  baseline::LqrOptions<Scalar> lqr;                          ///< its N, disturbance_size are set from the problem
+  baseline::OptimalPassiveOptions<Scalar> optimal_passive;
+  baseline::ClippedLqrOptions<Scalar> clipped_lqr;
+  baseline::SkyhookOptions<Scalar> skyhook;
+  baseline::OpenLoopOptions open_loop_optimal;
 
   Eigen::Index states() const noexcept { return A.rows(); }
   Eigen::Index inputs() const noexcept {
