@@ -139,6 +139,25 @@ TEST(Registry, LqrByNameMatchesItsDare) {
   EXPECT_LT(c->diagnostics().spectral_radius, 1.0);
 }
 
+TEST(Registry, LqgIsOutputFeedback) {
+  const auto r = adastab::baseline::default_registry<double>();
+  auto p = chain_problem();
+  p.C = Mat::Zero(2, 4);
+  p.C(0, 0) = 1;
+  p.C(1, 1) = 1;
+  p.W = 1e-2 * Mat::Identity(4, 4);
+  p.V = 1e-4 * Mat::Identity(2, 2);
+  auto c = r.create("lqg", p);
+  EXPECT_EQ(c->state_size(), 0);
+  EXPECT_EQ(c->measurement_size(), 2);
+  const Vec y = Vec::Ones(2), z = Vec::Zero(1);
+  EXPECT_TRUE(c->update(adastab::ControllerInput<double>::output_feedback(0.0, y, z)).allFinite());
+  p.measurement_delay = true;
+  EXPECT_TRUE(r.create("lqg", p)->update(adastab::ControllerInput<double>::output_feedback(0.0, y, z)).allFinite());
+  p.V.resize(0, 0);
+  EXPECT_NE(message_of([&] { r.create("lqg", p); }).find("problem.V"), std::string::npos);
+}
+
 TEST(Registry, LimitsBecomeSaturation) {
   const auto r = adastab::baseline::default_registry<double>();
   auto p = chain_problem();

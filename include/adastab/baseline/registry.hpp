@@ -58,6 +58,40 @@ void register_baselines(ControllerRegistry<Scalar>& r) {
       },
       "LQR of the sampled plant (exact sampled cost, DARE), or finite horizon (Sec. 5.4 comparator)");
   r.add(
+      "lqg",
+      // Reads A, B, Bz (measured disturbance, a known filter input), C, D, Dz, G, W, V,
+      // measurement_delay, Q, R, N, h, lqg (options). The plant and the cost are sampled
+      // exactly (zoh, zoh_cost); G, W, V describe the sampled model (Eqs. (5.46)-(5.48)).
+      [](const P& p) -> Ptr {
+        rg::require_given<Scalar>("A", p.A, "lqg");
+        rg::require_given<Scalar>("B", p.B, "lqg");
+        rg::require_given<Scalar>("C", p.C, "lqg");
+        rg::require_given<Scalar>("W", p.W, "lqg");
+        rg::require_given<Scalar>("V", p.V, "lqg");
+        rg::require_sampling(p.h, "lqg");
+        const auto Bz = rg::disturbance_input(p);
+        const auto plant = discretize::zoh(p.A, p.B, Bz, p.h);
+        const auto cost = p.N.size() > 0 ? discretize::zoh_cost(p.A, p.B, p.Q, p.R, p.N, p.h)
+                                         : discretize::zoh_cost(p.A, p.B, p.Q, p.R, p.h);
+        estimate::KalmanModel<Scalar> m;
+        m.Ad = plant.Ad;
+        m.Bd = plant.Bd;
+        m.Bzd = plant.Bzd;
+        m.C = p.C;
+        m.D = p.D;
+        m.Dz = p.Dz;
+        m.G = p.G;
+        m.W = p.W;
+        m.V = p.V;
+        auto o = p.lqg;
+        o.kalman.delay = p.measurement_delay ? estimate::MeasurementDelay::OneSample : estimate::MeasurementDelay::None;
+        o.lqr.N = cost.Nd;
+        auto c = std::make_unique<Lqg<Scalar>>(m, cost.Qd, cost.Rd, o);
+        rg::apply_limits(p, *c);
+        return c;
+      },
+      "LQG: steady-state Kalman filter + LQR of the sampled plant (Sec. 5.1-5.2, Alg. 5.1)");
+  r.add(
       "passive",
       // Reads A, bilinear, Bz, u_min, u_max, u0 (empty: u_max, maximal damping).
       [](const P& p) -> Ptr {

@@ -47,6 +47,7 @@
 // The comparators' option types are fields of ControlProblem, so that one
 // problem value configures every controller a scenario may swap in.
 #include "adastab/baseline/clipped_lqr.hpp"
+#include "adastab/baseline/lqg.hpp"
 #include "adastab/baseline/lqr.hpp"
 #include "adastab/baseline/open_loop_optimal.hpp"
 #include "adastab/baseline/optimal_passive.hpp"
@@ -72,9 +73,9 @@ struct ControlProblem {
   Matrix C;   ///< n_y x n measurement matrix
   Matrix D;   ///< n_y x m feedthrough of u (empty: zero)
   Matrix Dz;  ///< n_y x n_d feedthrough of the disturbance (empty: zero)
-  Matrix G;   ///< n x n_w process-noise input (empty: identity)
-  Matrix W;   ///< n_w x n_w process-noise covariance (Eqs. (5.29), (5.48))
-  Matrix V;   ///< n_y x n_y measurement-noise covariance
+  Matrix G;   ///< n x n_w process-noise input of the SAMPLED model (empty: identity)
+  Matrix W;   ///< n_w x n_w process-noise covariance per sample (Eqs. (5.29), (5.48))
+  Matrix V;   ///< n_y x n_y measurement-noise covariance per sample
   bool measurement_delay = false;  ///< one-sample sensor delay (Sec. 5.2, tau = h)
 
   // --- cost and sampling ---
@@ -101,6 +102,7 @@ struct ControlProblem {
   baseline::ClippedLqrOptions<Scalar> clipped_lqr;
   baseline::SkyhookOptions<Scalar> skyhook;
   baseline::OpenLoopOptions open_loop_optimal;
+  baseline::LqgOptions<Scalar> lqg;  ///< its kalman.delay is set from measurement_delay
 
   Eigen::Index states() const noexcept { return A.rows(); }
   Eigen::Index inputs() const noexcept {
