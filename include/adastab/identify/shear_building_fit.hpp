@@ -1,0 +1,535 @@
+// adastab/identify/shear_building_fit.hpp -- identification of a shear-
+// building model (the simplified model, SM, of thesis Sec. 5.2) from static
+// and harmonic responses, as thesis Appendix A does (Eqs. (A.1)-(A.5)).
+// Generic: the responses may come from any structure (the finite-element
+// reference model through plants/building20.hpp, a test rig, a synthetic
+// shear building in the tests).
+//
+// Model (thesis (5.33)-(5.35), standard indexing)
+// -----------------------------------------------
+//  n floors, storey j joins floor j-1 and floor j (floor 0 = the restrained
+//  ground), M = diag(m_1..m_n), and
+//      K_jj = k_j + k_{j+1} (k_{n+1} = 0),  K_{j,j+1} = K_{j+1,j} = -k_{j+1},
+//  C likewise with c_j. (5.34) prints -k_19 in the last off-diagonal entry; the
+//  tridiagonal pattern above is what it means and what the thesis author's
+//  matrices (data/benchmark20/wasilewski_20dof_model/) are.
+//  Equation of motion M q'' + C q' + K q = F + M 1 x_e'' (5.33); the base
+//  input enters through M 1 (its sign only flips the response, not the
+//  amplitudes fitted below).
+//
+// Static stiffness fit (A.1)-(A.2)
+// --------------------------------
+//  X_meas (n x n): column i = floor deflections under f_static on floor i.
+//      xi = argmin || X_meas - K(xi)^-1 f_static ||_F^2.
+//  For a shear building the flexibility is linear in the storey compliances
+//  phi_j = 1/k_j: (K^-1)_il = sum_{j <= min(i,l)} phi_j. So (A.2) written in
+//  phi is a LINEAR least-squares problem; its solution (column-pivoting QR)
+//  is the exact minimiser whenever every phi_j > 0 and is the starting point
+//  of the Levenberg-Marquardt solve in theta = log k (which keeps k > 0 and
+//  handles data whose unconstrained optimum has a phi_j <= 0: those start at
+//  a small positive value). The LM runs with the analytic Jacobian
+//  d(K^-1)/dk_j = -(K^-1 s_j)(K^-1 s_j)', s_j = e_j - e_{j-1}.
+//
+// Harmonic mass and damping fit (A.3)-(A.5)
+// -----------------------------------------
+//  Data: at frequencies w (rad/s), Amp_ik(w) = steady-state amplitude of
+//  floor i under a unit-amplitude harmonic source k: a force on floor k
+//  (k = 1..n) or the base acceleration (k = n+1). Model (A.4) restricted to
+//  the displacements: G(jw) = Z(w)^-1 [I, M 1], Z = K - w^2 M + j w C
+//  (complex symmetric, K from the static fit, fixed), and
+//      (kappa, lambda) = argmin sum_{i,k,w} [ s_k (|g_ik(jw)| - Amp_ik(w)) ]^2.  (A.5)
+//  s_k is a per-source scale: the thesis' "sinusoidal force with constant
+//  amplitude" does not state the amplitudes, and with unit forces (metres per
+//  newton, ~1e-8) and a unit base acceleration (~0.1 m) the unweighted sum
+//  would ignore the 20 force sources. Default (HarmonicWeighting::PerSourcePeak):
+//  s_k = 1 / max_{i,w} Amp_ik, i.e. (A.5) with the amplitudes of each source
+//  chosen so that its largest measured response is 1 m; Unweighted: s_k = 1.
+//  Levenberg-Marquardt in theta = (log m, log c) with the analytic Jacobian
+//      dG/dm_j = H e_j (w^2 e_j' G + e_{n+1}'),  dG/dc_j = -j w (H s_j)(s_j' G),
+//      d|g|/dp = Re(conj(g) dg/dp) / |g|,       H = Z^-1.
+//  Starting point (when not given): masses from the lowest-frequency base
+//  response, which is quasi-static, G_base(w -> 0) = K^-1 M 1, so
+//  m ~ K Amp_base(w_min) (entries clamped to >= 1e-3 of their mean);
+//  dampers stiffness-proportional, c_j = (2 zeta_0 / w_1) k_j with w_1 the
+//  first natural frequency of (K, M_0) and zeta_0 = initial_damping_ratio.
+//
+// Solver (Eigen's unsupported NonLinearOptimization, the MINPACK lmder port)
+// -------------------------------------------------------------------------
+//  minimizeInit + minimizeOneStep, at most max_iterations steps (an iteration
+//  = one Jacobian, QR and trust-region update); every run reports the MINPACK
+//  status, the iterations, the function evaluations and the initial and
+//  final cost. converged = MINPACK stopped on its tolerances (statuses 1-4)
+//  or on "tolerance too small, no further reduction possible" (6-8, the
+//  exact-data case); the cap, the evaluation limit (5) and improper input
+//  are reported as not converged -- never silent, never thrown: the caller
+//  decides (plants/building20.hpp reports it).
+//
+// Preconditions (checked; the exception names the argument)
+// ---------------------------------------------------------
+//  n >= 1; X_meas n x n finite; f_static finite > 0; stiffness (n) finite > 0;
+//  data: at least one frequency, finite > 0, one amplitude matrix n x (n+1)
+//  per frequency, finite >= 0, no source with all-zero amplitudes under
+//  PerSourcePeak; initial masses / dampers empty or n, finite > 0;
+//  max_iterations >= 1; tolerance > 0; initial_damping_ratio > 0.
+// @throws adastab::DimensionError, adastab::InvalidArgument as above.
+#pragma once
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <string>
+#include <unsupported/Eigen/NonLinearOptimization>
+#include <vector>
+
+#include "adastab/core/checks.hpp"
+#include "adastab/core/error.hpp"
+
+namespace adastab {
+namespace identify {
+
+/// m_j, k_j, c_j of the shear building (storey j below floor j).
+template <typename Scalar = double>
+struct ShearBuildingParameters {
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  Vector mass;       ///< kappa [kg]
+  Vector stiffness;  ///< xi [N/m]
+  Vector damping;    ///< lambda [N s/m]
+  Eigen::Index floors() const noexcept { return stiffness.size(); }
+};
+
+/// The tridiagonal storey-chain matrix of (5.34) from the storey values p_j.
+/// @throws InvalidArgument (empty, non-finite).
+template <typename Scalar>
+Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> storey_chain_matrix(
+    const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& p) {
+  if (p.size() < 1) throw DimensionError("storey values", "must have at least one entry");
+  require_finite("storey values", p);
+  const Eigen::Index n = p.size();
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> K =
+      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    K(j, j) += p(j);
+    if (j > 0) {
+      K(j - 1, j - 1) += p(j);
+      K(j - 1, j) -= p(j);
+      K(j, j - 1) -= p(j);
+    }
+  }
+  return K;
+}
+
+/// Sum of squares objective, solver state and outcome of one LM run.
+struct LevenbergMarquardtReport {
+  int status = -2;             ///< Eigen::LevenbergMarquardtSpace::Status (or -3: iteration cap)
+  std::string status_text;     ///< what the status means
+  bool converged = false;      ///< see the header comment
+  int iterations = 0;          ///< Jacobian evaluations / trust-region steps
+  int function_evaluations = 0;
+  double initial_cost = 0.0;   ///< ||r(theta_0)||_2
+  double final_cost = 0.0;     ///< ||r(theta*)||_2
+};
+
+inline const char* lm_status_text(int s) {
+  switch (s) {
+    case -3: return "iteration cap reached";
+    case -2: return "not started";
+    case -1: return "running";
+    case 0: return "improper input parameters";
+    case 1: return "relative reduction of the sum of squares below ftol";
+    case 2: return "relative change of the parameters below xtol";
+    case 3: return "relative reduction below ftol and parameter change below xtol";
+    case 4: return "residual orthogonal to the Jacobian columns (cosine below gtol)";
+    case 5: return "too many function evaluations";
+    case 6: return "ftol too small: no further reduction of the sum of squares possible";
+    case 7: return "xtol too small: no further improvement of the parameters possible";
+    case 8: return "gtol too small: residual orthogonal to the Jacobian to machine precision";
+    case 9: return "stopped by the functor";
+  }
+  return "unknown status";
+}
+
+namespace shear_detail {
+
+template <typename Scalar>
+using Vec = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+template <typename Scalar>
+using Mat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+
+/// Runs MINPACK lmder with an explicit iteration cap.
+template <typename Functor, typename Scalar>
+LevenbergMarquardtReport run_lm(Functor& f, Vec<Scalar>& x, int max_iterations, Scalar tolerance) {
+  Eigen::LevenbergMarquardt<Functor, Scalar> lm(f);
+  lm.parameters.ftol = tolerance;
+  lm.parameters.xtol = tolerance;
+  lm.parameters.maxfev = 10 * max_iterations + 10;
+  LevenbergMarquardtReport rep;
+  Vec<Scalar> r(f.values());
+  f(x, r);
+  rep.initial_cost = double(r.norm());
+  int status = lm.minimizeInit(x);
+  int it = 0;
+  if (status != Eigen::LevenbergMarquardtSpace::ImproperInputParameters) {
+    do {
+      status = lm.minimizeOneStep(x);
+      ++it;
+    } while (status == Eigen::LevenbergMarquardtSpace::Running && it < max_iterations);
+    if (status == Eigen::LevenbergMarquardtSpace::Running) status = -3;
+  }
+  f(x, r);
+  rep.final_cost = double(r.norm());
+  rep.status = status;
+  rep.status_text = lm_status_text(status);
+  rep.converged = (status >= 1 && status <= 4) || (status >= 6 && status <= 8);
+  rep.iterations = it;
+  rep.function_evaluations = int(lm.nfev);
+  return rep;
+}
+
+/// Storey difference vector s_j = e_j - e_{j-1} applied: (M s_j) column j of M minus column j-1.
+template <typename Derived>
+auto storey_diff_col(const Eigen::MatrixBase<Derived>& H, Eigen::Index j) {
+  return (j > 0 ? (H.col(j) - H.col(j - 1)).eval() : H.col(j).eval());
+}
+
+template <typename Scalar>
+struct StaticFunctor {
+  const Mat<Scalar>* X;
+  Scalar f, scale;
+  Eigen::Index n;
+  Eigen::Index values() const { return n * n; }
+  Eigen::Index inputs() const { return n; }
+  Mat<Scalar> flexibility(const Vec<Scalar>& theta) const {
+    const Vec<Scalar> k = theta.array().exp().matrix();
+    // (K^-1)_il = sum_{j <= min(i,l)} 1/k_j: exact, no factorisation needed.
+    Vec<Scalar> cum(n);
+    Scalar s = Scalar(0);
+    for (Eigen::Index j = 0; j < n; ++j) cum(j) = (s += Scalar(1) / k(j));
+    Mat<Scalar> F(n, n);
+    for (Eigen::Index i = 0; i < n; ++i)
+      for (Eigen::Index l = 0; l < n; ++l) F(i, l) = cum(std::min(i, l));
+    return F;
+  }
+  int operator()(const Vec<Scalar>& theta, Vec<Scalar>& r) const {
+    const Mat<Scalar> F = flexibility(theta);
+    Eigen::Map<Mat<Scalar>>(r.data(), n, n) = (*X - f * F) / scale;
+    return 0;
+  }
+  int df(const Vec<Scalar>& theta, Mat<Scalar>& J) const {
+    const Mat<Scalar> F = flexibility(theta);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const Vec<Scalar> g = storey_diff_col(F, j);  // K^-1 s_j
+      const Scalar kj = std::exp(theta(j));
+      // dr/dlog k_j = + f k_j (K^-1 s_j)(K^-1 s_j)' / scale
+      Mat<Scalar> d = (f * kj / scale) * (g * g.transpose());
+      J.col(j) = Eigen::Map<Vec<Scalar>>(d.data(), n * n);
+    }
+    return 0;
+  }
+};
+
+template <typename Scalar>
+struct HarmonicFunctor {
+  using Cplx = std::complex<Scalar>;
+  using CMat = Eigen::Matrix<Cplx, Eigen::Dynamic, Eigen::Dynamic>;
+  const Mat<Scalar>* K;
+  const Vec<Scalar>* omega;
+  const std::vector<Mat<Scalar>>* amp;
+  Vec<Scalar> weight;  // per source
+  Eigen::Index n;
+  Eigen::Index values() const { return omega->size() * n * (n + 1); }
+  Eigen::Index inputs() const { return 2 * n; }
+
+  // G = Z^-1 [I, M 1] and H = Z^-1.
+  void response(const Vec<Scalar>& m, const Vec<Scalar>& c, Scalar w, CMat& H, CMat& G) const {
+    const Mat<Scalar> C = storey_chain_matrix<Scalar>(c);
+    CMat Z = (*K).template cast<Cplx>();
+    Z.diagonal() -= (w * w * m).template cast<Cplx>();
+    Z += Cplx(Scalar(0), w) * C.template cast<Cplx>();
+    H = Z.partialPivLu().inverse();
+    G.resize(n, n + 1);
+    G.leftCols(n) = H;
+    G.col(n) = H * m.template cast<Cplx>();
+  }
+  int operator()(const Vec<Scalar>& theta, Vec<Scalar>& r) const {
+    const Vec<Scalar> m = theta.head(n).array().exp().matrix(), c = theta.tail(n).array().exp().matrix();
+    CMat H, G;
+    Eigen::Index p = 0;
+    for (Eigen::Index q = 0; q < omega->size(); ++q) {
+      response(m, c, (*omega)(q), H, G);
+      const Mat<Scalar>& A = (*amp)[std::size_t(q)];
+      for (Eigen::Index k = 0; k <= n; ++k)
+        for (Eigen::Index i = 0; i < n; ++i) r(p++) = weight(k) * (std::abs(G(i, k)) - A(i, k));
+    }
+    return 0;
+  }
+  int df(const Vec<Scalar>& theta, Mat<Scalar>& J) const {
+    const Vec<Scalar> m = theta.head(n).array().exp().matrix(), c = theta.tail(n).array().exp().matrix();
+    CMat H, G;
+    Eigen::Index p0 = 0;
+    const Eigen::Index block = n * (n + 1);
+    for (Eigen::Index q = 0; q < omega->size(); ++q) {
+      const Scalar w = (*omega)(q);
+      response(m, c, w, H, G);
+      // d|g_ik|/dg_ik applied as Re(conj(g) dg)/|g|
+      Mat<Scalar> absG = G.cwiseAbs();
+      for (Eigen::Index j = 0; j < n; ++j) {
+        // masses: dG = H e_j (w^2 G_j. + e_{n+1}')
+        const auto hj = H.col(j);
+        const Eigen::Matrix<Cplx, Eigen::Dynamic, 1> Hs = storey_diff_col(H, j);
+        Eigen::Matrix<Cplx, 1, Eigen::Dynamic> sG =
+            (j > 0 ? (G.row(j) - G.row(j - 1)).eval() : G.row(j).eval());
+        for (Eigen::Index k = 0; k <= n; ++k) {
+          const Cplx rowm = w * w * G(j, k) + (k == n ? Cplx(1) : Cplx(0));
+          const Cplx rowc = Cplx(Scalar(0), -w) * sG(k);
+          for (Eigen::Index i = 0; i < n; ++i) {
+            const Eigen::Index row = p0 + k * n + i;
+            const Scalar a = absG(i, k);
+            if (!(a > Scalar(0))) {
+              J(row, j) = J(row, n + j) = Scalar(0);
+              continue;
+            }
+            const Cplx g = std::conj(G(i, k));
+            J(row, j) = weight(k) * m(j) * std::real(g * hj(i) * rowm) / a;
+            J(row, n + j) = weight(k) * c(j) * std::real(g * Hs(i) * rowc) / a;
+          }
+        }
+      }
+      p0 += block;
+    }
+    return 0;
+  }
+};
+
+}  // namespace shear_detail
+
+/// Complex displacement response G(jw) = (K - w^2 M + j w C)^-1 [I, M 1]
+/// (n x (n+1); column n = unit base acceleration), Eq. (A.4).
+/// @throws DimensionError, InvalidArgument (sizes, non-finite, w < 0).
+template <typename Scalar>
+Eigen::Matrix<std::complex<Scalar>, Eigen::Dynamic, Eigen::Dynamic> shear_building_frf(
+    const ShearBuildingParameters<Scalar>& p, Scalar omega) {
+  const Eigen::Index n = p.stiffness.size();
+  if (n < 1) throw DimensionError("parameters.stiffness", "must have at least one entry");
+  require_size("parameters.mass", p.mass, n, 1);
+  require_size("parameters.damping", p.damping, n, 1);
+  require_finite("parameters.mass", p.mass);
+  if (!(std::isfinite(double(omega)) && omega >= Scalar(0))) throw InvalidArgument("omega", "must be finite and >= 0");
+  shear_detail::HarmonicFunctor<Scalar> f;
+  const auto K = storey_chain_matrix<Scalar>(p.stiffness);
+  f.K = &K;
+  f.n = n;
+  typename shear_detail::HarmonicFunctor<Scalar>::CMat H, G;
+  f.response(p.mass, p.damping, omega, H, G);
+  return G;
+}
+
+/// Harmonic measurements: amplitude[q](i, k) = Amp_ik at frequency_hz(q).
+template <typename Scalar = double>
+struct HarmonicResponseData {
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> frequency_hz;
+  std::vector<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>> amplitude;
+};
+
+/// n_freq uniformly spaced frequencies in (0, f_max]: f_q = q f_max / n_freq, q = 1..n_freq.
+/// @throws InvalidArgument.
+template <typename Scalar = double>
+Eigen::Matrix<Scalar, Eigen::Dynamic, 1> uniform_frequencies(Scalar f_max_hz, Eigen::Index n_freq) {
+  if (!(std::isfinite(double(f_max_hz)) && f_max_hz > Scalar(0))) throw InvalidArgument("f_max_hz", "must be finite and > 0");
+  if (n_freq < 1) throw InvalidArgument("n_freq", "must be >= 1");
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> f(n_freq);
+  for (Eigen::Index q = 0; q < n_freq; ++q) f(q) = f_max_hz * Scalar(q + 1) / Scalar(n_freq);
+  return f;
+}
+
+/// |G(j 2 pi f)| of a known shear building at every frequency (synthetic data).
+template <typename Scalar>
+HarmonicResponseData<Scalar> shear_building_amplitudes(const ShearBuildingParameters<Scalar>& p,
+                                                       const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& f_hz) {
+  HarmonicResponseData<Scalar> d;
+  d.frequency_hz = f_hz;
+  for (Eigen::Index q = 0; q < f_hz.size(); ++q)
+    d.amplitude.push_back(shear_building_frf(p, Scalar(2 * 3.14159265358979323846) * f_hz(q)).cwiseAbs());
+  return d;
+}
+
+// ---- static fit (A.1)-(A.2) ------------------------------------------------------
+
+struct StaticFitOptions {
+  int max_iterations = 200;
+  double tolerance = 1e-12;  ///< MINPACK ftol = xtol
+};
+
+template <typename Scalar = double>
+struct StaticFitResult {
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> stiffness;        ///< xi [N/m]
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> linear_compliance;  ///< unconstrained LS phi (may be <= 0)
+  Scalar relative_residual = Scalar(0);  ///< ||X_meas - f K^-1||_F / ||X_meas||_F
+  LevenbergMarquardtReport report;
+};
+
+/// (A.2): storey stiffnesses from the static deflections (header).
+/// @throws DimensionError, InvalidArgument.
+template <typename Derived>
+StaticFitResult<typename Derived::Scalar> fit_storey_stiffnesses(const Eigen::MatrixBase<Derived>& X_meas,
+                                                                 typename Derived::Scalar f_static,
+                                                                 const StaticFitOptions& options = {}) {
+  using Scalar = typename Derived::Scalar;
+  using Vector = shear_detail::Vec<Scalar>;
+  using Matrix = shear_detail::Mat<Scalar>;
+  require_square("X_meas", X_meas);
+  if (X_meas.rows() < 1) throw DimensionError("X_meas", "must not be empty");
+  require_finite("X_meas", X_meas);
+  if (!(std::isfinite(double(f_static)) && f_static > Scalar(0)))
+    throw InvalidArgument("f_static", "must be finite and > 0");
+  if (options.max_iterations < 1) throw InvalidArgument("options.max_iterations", "must be >= 1");
+  if (!(options.tolerance > 0)) throw InvalidArgument("options.tolerance", "must be > 0");
+  const Eigen::Index n = X_meas.rows();
+  const Matrix X = X_meas;
+  const Scalar scale = X.norm();
+  if (!(scale > Scalar(0))) throw InvalidArgument("X_meas", "must not be zero");
+  // Linear LS in the compliances: X_il / f = sum_{j <= min(i,l)} phi_j.
+  Matrix D = Matrix::Zero(n * n, n);
+  Vector b(n * n);
+  for (Eigen::Index l = 0; l < n; ++l)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Index row = l * n + i;
+      for (Eigen::Index j = 0; j <= std::min(i, l); ++j) D(row, j) = Scalar(1);
+      b(row) = X(i, l) / f_static;
+    }
+  StaticFitResult<Scalar> res;
+  res.linear_compliance = D.colPivHouseholderQr().solve(b);
+  const Scalar mean_abs = res.linear_compliance.cwiseAbs().mean();
+  Vector theta(n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const Scalar phi = std::max(res.linear_compliance(j), Scalar(1e-3) * mean_abs);
+    theta(j) = -std::log(phi);
+  }
+  shear_detail::StaticFunctor<Scalar> fun{&X, f_static, scale, n};
+  res.report = shear_detail::run_lm(fun, theta, options.max_iterations, Scalar(options.tolerance));
+  res.stiffness = theta.array().exp().matrix();
+  res.relative_residual = Scalar(res.report.final_cost);
+  return res;
+}
+
+// ---- harmonic fit (A.3)-(A.5) ----------------------------------------------------
+
+enum class HarmonicWeighting {
+  PerSourcePeak,  ///< s_k = 1 / max_{i,w} Amp_ik (default; see the header)
+  Unweighted      ///< s_k = 1: (A.5) literally, unit forces and unit base acceleration
+};
+
+struct HarmonicFitOptions {
+  int max_iterations = 200;
+  double tolerance = 1e-12;
+  HarmonicWeighting weighting = HarmonicWeighting::PerSourcePeak;
+  Eigen::VectorXd initial_mass;     ///< empty: from the quasi-static base response (header)
+  Eigen::VectorXd initial_damping;  ///< empty: stiffness-proportional at initial_damping_ratio
+  double initial_damping_ratio = 0.05;
+};
+
+template <typename Scalar = double>
+struct HarmonicFitResult {
+  ShearBuildingParameters<Scalar> parameters;       ///< identified m, the given k, identified c
+  ShearBuildingParameters<Scalar> initial;          ///< the starting point
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> source_weight;  ///< s_k
+  Scalar relative_residual = Scalar(0);  ///< ||r*|| / ||s_k Amp||
+  LevenbergMarquardtReport report;
+};
+
+/// (A.5): masses and dampers from harmonic amplitudes, stiffness given (header).
+/// @throws DimensionError, InvalidArgument.
+template <typename Scalar>
+HarmonicFitResult<Scalar> fit_masses_and_damping(const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>& stiffness,
+                                                 const HarmonicResponseData<Scalar>& data,
+                                                 const HarmonicFitOptions& options = {}) {
+  using Vector = shear_detail::Vec<Scalar>;
+  using Matrix = shear_detail::Mat<Scalar>;
+  const Eigen::Index n = stiffness.size();
+  if (n < 1) throw DimensionError("stiffness", "must have at least one entry");
+  require_finite("stiffness", stiffness);
+  if ((stiffness.array() <= Scalar(0)).any()) throw InvalidArgument("stiffness", "must be > 0");
+  const Eigen::Index nw = data.frequency_hz.size();
+  if (nw < 1) throw InvalidArgument("data.frequency_hz", "must list at least one frequency");
+  if (std::size_t(nw) != data.amplitude.size())
+    throw DimensionError("data.amplitude", "must hold one matrix per frequency");
+  require_finite("data.frequency_hz", data.frequency_hz);
+  if ((data.frequency_hz.array() <= Scalar(0)).any()) throw InvalidArgument("data.frequency_hz", "must be > 0");
+  for (const Matrix& A : data.amplitude) {
+    require_size("data.amplitude[q]", A, n, n + 1);
+    require_finite("data.amplitude[q]", A);
+    if ((A.array() < Scalar(0)).any()) throw InvalidArgument("data.amplitude[q]", "must be >= 0");
+  }
+  if (options.max_iterations < 1) throw InvalidArgument("options.max_iterations", "must be >= 1");
+  if (!(options.tolerance > 0)) throw InvalidArgument("options.tolerance", "must be > 0");
+  if (!(options.initial_damping_ratio > 0)) throw InvalidArgument("options.initial_damping_ratio", "must be > 0");
+  auto check_init = [n](const char* name, const Eigen::VectorXd& v) {
+    if (v.size() == 0) return;
+    require_size(name, v, n, 1);
+    require_finite(name, v);
+    if ((v.array() <= 0.0).any()) throw InvalidArgument(name, "must be > 0");
+  };
+  check_init("options.initial_mass", options.initial_mass);
+  check_init("options.initial_damping", options.initial_damping);
+
+  const Matrix K = storey_chain_matrix<Scalar>(stiffness);
+  Vector omega = Scalar(2 * 3.14159265358979323846) * data.frequency_hz;
+  // per-source weights
+  Vector weight = Vector::Ones(n + 1);
+  if (options.weighting == HarmonicWeighting::PerSourcePeak) {
+    for (Eigen::Index k = 0; k <= n; ++k) {
+      Scalar mx = Scalar(0);
+      for (const Matrix& A : data.amplitude) mx = std::max(mx, A.col(k).maxCoeff());
+      if (!(mx > Scalar(0)))
+        throw InvalidArgument("data.amplitude", "source " + std::to_string(k + 1) +
+                                                    " has no non-zero amplitude (PerSourcePeak weighting)");
+      weight(k) = Scalar(1) / mx;
+    }
+  }
+  // initial point
+  HarmonicFitResult<Scalar> res;
+  res.initial.stiffness = stiffness;
+  if (options.initial_mass.size() == n) {
+    res.initial.mass = options.initial_mass.template cast<Scalar>();
+  } else {
+    Eigen::Index q0;
+    data.frequency_hz.minCoeff(&q0);
+    Vector m0 = K * data.amplitude[std::size_t(q0)].col(n);
+    const Scalar mean = m0.cwiseAbs().mean();
+    for (Eigen::Index j = 0; j < n; ++j) m0(j) = std::max(m0(j), Scalar(1e-3) * mean);
+    if (!(mean > Scalar(0))) m0.setOnes();
+    res.initial.mass = m0;
+  }
+  if (options.initial_damping.size() == n) {
+    res.initial.damping = options.initial_damping.template cast<Scalar>();
+  } else {
+    const Vector minv_sqrt = res.initial.mass.cwiseSqrt().cwiseInverse();
+    const Matrix Kt = minv_sqrt.asDiagonal() * K * minv_sqrt.asDiagonal();
+    Eigen::SelfAdjointEigenSolver<Matrix> es(Kt, Eigen::EigenvaluesOnly);
+    const Scalar w1 = std::sqrt(std::max(es.eigenvalues()(0), Scalar(0)));
+    const Scalar beta = w1 > Scalar(0) ? Scalar(2 * options.initial_damping_ratio) / w1 : Scalar(1e-3);
+    res.initial.damping = beta * stiffness;
+  }
+  Vector theta(2 * n);
+  theta.head(n) = res.initial.mass.array().log().matrix();
+  theta.tail(n) = res.initial.damping.array().log().matrix();
+
+  shear_detail::HarmonicFunctor<Scalar> fun;
+  fun.K = &K;
+  fun.omega = &omega;
+  fun.amp = &data.amplitude;
+  fun.weight = weight;
+  fun.n = n;
+  res.report = shear_detail::run_lm(fun, theta, options.max_iterations, Scalar(options.tolerance));
+  res.parameters.stiffness = stiffness;
+  res.parameters.mass = theta.head(n).array().exp().matrix();
+  res.parameters.damping = theta.tail(n).array().exp().matrix();
+  res.source_weight = weight;
+  Scalar ref = Scalar(0);
+  for (const Matrix& A : data.amplitude) ref += (A * weight.asDiagonal()).squaredNorm();
+  res.relative_residual = Scalar(res.report.final_cost) / std::sqrt(ref);
+  return res;
+}
+
+}  // namespace identify
+}  // namespace adastab
