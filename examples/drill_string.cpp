@@ -1,0 +1,167 @@
+// drill_string: thesis Sec. 5.1 -- a drilling machine (DC motor + 4 rigid
+// bodies) with stick-slip friction at the bit, steered to w_d = 10 rad/s by the
+// finite-horizon AR-LQR (Algorithm 3.3) and compared with the LQG (Algorithm
+// 5.1); the infinite-horizon AR-LQR and the constant voltage u = u_d are extra
+// rows. Prints the thesis' figures beside the measured ones, writes CSV time
+// series and, with --json, a summary; --sweep adds the spectral sweep of
+// Figs. 5.15-5.16.
+//
+//   drill_string                                   # all scenarios x controllers, out/drill_string
+//   drill_string --scenario switched_friction --controller ar_lqr_finite,lqg
+//   drill_string --scenario none --sweep           # the spectral sweep only
+//   drill_string --quick --json s.json             # short run for ctest
+//
+// Exit status: 0 done (also when a run stopped early: its partial results are
+// reported and written), 2 bad input (unknown names, out-of-range values,
+// unwritable folder or file), 1 anything unexpected.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <iostream>
+#include <string>
+
+#include "common/drill_string_study.hpp"
+
+int main(int argc, char** argv) {
+  using namespace adastab_examples;
+  using namespace adastab_examples::drill;
+  Settings s;
+  std::string scenario = "all", controllers = "all", out_dir = "out/drill_string", json_path, limits = "absolute";
+  bool quick = false, sweep = false, no_progress = false;
+
+  CLI::App app{"Drill string (thesis Sec. 5.1): finite-horizon AR-LQR vs LQG under stick-slip friction."};
+  app.get_formatter()->column_width(36);
+  app.add_option("--scenario", scenario,
+                 "comma list of single_friction, noise_1, noise_200, switched_friction, two_frictions; all; "
+                 "or none (with --sweep)")
+      ->capture_default_str();
+  app.add_option("--controller", controllers,
+                 "comma list of ar_lqr_finite, ar_lqr_infinite, lqg, lqr (the LQG's gain on the measured state), "
+                 "constant_voltage (u = u_d, uncontrolled reference), or all")
+      ->capture_default_str();
+  app.add_option("--h", s.h, "sampling period [s] (thesis 0.005)")->capture_default_str();
+  app.add_option("--S", s.S, "AR identifier window S (thesis 220; >= n_max + 1)")->capture_default_str();
+  app.add_option("--S-min", s.S_min, "samples before the first AR model (thesis 40; 2 n_max + 1 .. S)")
+      ->capture_default_str();
+  app.add_option("--n-max", s.n_max, "highest AR order (thesis 3)")->capture_default_str();
+  app.add_option("--horizon", s.horizon, "LQR horizon i_T of ar_lqr_finite in samples (thesis 300; >= 1)")
+      ->capture_default_str();
+  app.add_option("--beta", s.beta, "ar_lqr_infinite: shift threshold beta in (0, 1)")->capture_default_str();
+  app.add_option("--duration", s.duration,
+                 "simulated time [s]; 0 = the scenario's (8 s; 9 s for switched_friction)")
+      ->capture_default_str();
+  app.add_option("--limits", limits,
+                 "which voltage is clipped to [-200, 200] V: absolute (u_d + u_eps, thesis-notes 13) or error "
+                 "(u_eps)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"absolute", "error"}));
+  app.add_option("--rtol", s.rtol, "CVODE relative tolerance")->capture_default_str();
+  app.add_option("--atol", s.atol, "CVODE absolute tolerance")->capture_default_str();
+  app.add_option("--divergence-threshold", s.divergence_threshold,
+                 "stop a run when ||eps||_inf exceeds this (partial results kept)")
+      ->capture_default_str();
+  app.add_option("--seed", s.noise_seed, "seed of the friction noise (noise_1, noise_200)")->capture_default_str();
+  app.add_option("--out", out_dir, "output folder for the CSV files")->capture_default_str();
+  app.add_option("--json", json_path, "write a machine-readable summary to this file (default: none)");
+  app.add_option("--csv-stride", s.csv_stride, "write every k-th sample to the CSV files")->capture_default_str();
+  app.add_flag("--quick", quick,
+               "short run for ctest: every scenario cut to 3 s (switch at 1 s kept), sweep of 3 points "
+               "in [0.5, 5] Hz");
+  app.add_flag("--sweep", sweep,
+               "also run the spectral sweep of Figs. 5.15-5.16 (the selected controllers except "
+               "constant_voltage); writes drill_string_sweep.csv");
+  app.add_option("--sweep-points", s.sweep_points, "sweep: number of log-spaced frequencies")->capture_default_str();
+  app.add_option("--sweep-f-min", s.sweep_f_min, "sweep: lowest frequency [Hz]")->capture_default_str();
+  app.add_option("--sweep-f-max", s.sweep_f_max, "sweep: highest frequency [Hz]")->capture_default_str();
+  app.add_option("--sweep-amplitude", s.sweep_amplitude, "sweep: torque amplitude at the bit [N m]")
+      ->capture_default_str();
+  app.add_flag("--no-progress", no_progress, "no progress line on stderr (it is shown only on a terminal anyway)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "drill_string: " << e.what() << "\n(run with --help for the options)\n";
+    return 2;
+  }
+
+  try {
+    if (quick) {
+      if (s.duration == 0) s.duration = 3;
+      s.sweep_points = 3;
+      s.sweep_f_min = 0.5;
+      s.sweep_f_max = 5;
+    }
+    s.show_progress = !no_progress;
+    s.limits_on_error = limits == "error";
+    s.validate();
+    const std::vector<std::string> scenarios =
+        scenario == "none" ? std::vector<std::string>{} : select_names(scenario, scenario_names(), "scenario");
+    const auto names = select_names(controllers, controller_names(), "controller");
+    if (scenarios.empty() && !sweep) throw UsageError("--scenario none runs nothing without --sweep");
+    const auto dir = prepare_output_dir(out_dir);
+    if (!json_path.empty()) {
+      // Fail now, not after the simulations, when the summary cannot be written.
+      std::ofstream probe(json_path + ".tmp");
+      if (!probe) throw UsageError("cannot write JSON summary '" + json_path + "'");
+      probe.close();
+      std::remove((json_path + ".tmp").c_str());
+    }
+
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<RunResult> results;
+    std::vector<Run> runs;
+    for (const auto& sc : scenarios) {
+      for (const auto& c : names) {
+        results.push_back(run(sc, c, s));
+        const RunResult& r = results.back();
+        write_csv((dir / ("drill_string_" + sc + "_" + c + ".csv")).string(), r, s.csv_stride);
+        runs.push_back(to_run(r));
+        if (r.status != "ok")
+          std::cerr << "drill_string: run " << sc << " / " << c << " stopped early: " << r.status
+                    << " (partial results kept)\n";
+      }
+    }
+    const double t_runs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!results.empty()) print_report(std::cout, results, s);
+    double t_sweep = 0;
+    if (sweep) {
+      const auto ts = std::chrono::steady_clock::now();
+      const auto pts = run_sweep(names, s, &std::cerr);
+      t_sweep = std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count();
+      write_sweep_csv((dir / "drill_string_sweep.csv").string(), pts);
+      print_sweep_report(std::cout, pts, s);
+      const auto sr = sweep_runs(pts);
+      runs.insert(runs.end(), sr.begin(), sr.end());
+      for (const auto& p : pts)
+        if (p.status != "ok")
+          std::cerr << "drill_string: sweep " << p.controller << " at " << p.f << " Hz stopped early: " << p.status
+                    << "\n";
+    }
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cout << "\nCSV time series in " << dir.string() << "/ (drill_string_<scenario>_<controller>.csv"
+              << (sweep ? ", drill_string_sweep.csv" : "") << "); wall time " << fmt(elapsed, 3) << " s";
+    if (sweep) std::cout << " (scenarios " << fmt(t_runs, 3) << " s, sweep " << fmt(t_sweep, 3) << " s)";
+    std::cout << "\n";
+    if (!json_path.empty()) {
+      nlohmann::json settings = s.to_json();
+      settings["quick"] = quick;
+      settings["sweep"] = sweep;
+      settings["wall_time_s"] = elapsed;
+      write_json_summary(json_path, "drill_string", runs, settings);
+      std::cout << "JSON summary: " << json_path << "\n";
+    }
+    return 0;
+  } catch (const UsageError& e) {
+    std::cerr << "drill_string: " << e.what() << "\n";
+    return 2;
+  } catch (const adastab::InvalidArgument& e) {
+    std::cerr << "drill_string: invalid parameter: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "drill_string: error: " << e.what() << "\n";
+    return 1;
+  }
+}
