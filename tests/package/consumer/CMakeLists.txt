@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
 project(adastab_consumer LANGUAGES CXX)
-find_package(adastab 0.1 CONFIG REQUIRED)
+find_package(adastab 0.1 CONFIG REQUIRED COMPONENTS core sparse optimize simulation)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE adastab::adastab)
