@@ -323,6 +323,23 @@ TEST(Loop, StateResetTakesEffectExactlyAtTs) {
   }
 }
 
+TEST(Loop, EventsAddedOutOfOrderApplyInTimeOrder) {
+  LinearPlant<double> plant(scalar(-1), Mat::Zero(1, 1));
+  plant.set_state(Vec::Ones(1));
+  Ctrl c(0, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); });
+  SampledDataLoop<double> loop(plant, c, options(0.1, 1.0));
+  loop.add_state_reset(0.7, Vec::Constant(1, 5.0), "late")
+      .add_state_reset(0.25, Vec::Constant(1, 3.0), "early")
+      .add_state_reset(0.7, Vec::Constant(1, 4.0), "late, second");  // same time: insertion order
+  const auto res = loop.run();
+  ASSERT_EQ(res.events.size(), 3u);
+  EXPECT_EQ(res.events[0].label, "early");
+  EXPECT_EQ(res.events[1].label, "late");
+  EXPECT_EQ(res.events[2].label, "late, second");
+  EXPECT_DOUBLE_EQ(res.record.states()(7, 0), 4.0);
+  EXPECT_NEAR(res.record.states()(3, 0), 3.0 * std::exp(-0.05), 1e-15);
+}
+
 TEST(Loop, FinalPartialStepEndsExactlyAtEndTime) {
   LinearPlant<double> plant(scalar(-1), Mat::Zero(1, 1));
   plant.set_state(Vec::Ones(1));
