@@ -11,3 +11,10 @@ foreach(src IN LISTS ADASTAB_EXAMPLE_SOURCES)
   target_include_directories(${stem} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${stem} PRIVATE ADASTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# The tutorial's example (docs/tutorial.md) is a test too: it must build
+# against the public headers and its physics check must hold.
+if(ADASTAB_BUILD_TESTS AND TARGET own_plant)
+  add_test(NAME example.own_plant COMMAND own_plant --check --out ${CMAKE_CURRENT_BINARY_DIR}/own_plant_out)
+  set_tests_properties(example.own_plant PROPERTIES PASS_REGULAR_EXPRESSION "check passed" TIMEOUT 300)
+endif()
