@@ -61,7 +61,14 @@ int main(int argc, char** argv) {
   app.add_option("--divergence-threshold", s.divergence_threshold,
                  "stop a run when ||eps||_inf exceeds this (partial results kept)")
       ->capture_default_str();
-  app.add_option("--seed", s.noise_seed, "seed of the friction noise (noise_1, noise_200)")->capture_default_str();
+  app.add_option("--z-noise-std", s.z_noise_std,
+                 "Gaussian sensor noise on the measured friction [N m]; 0 = exact, as in the thesis (see "
+                 "docs/reproduction_drill_string.md: the default keeps the AR regression well posed)")
+      ->capture_default_str();
+  app.add_option("--seed", s.noise_seed, "seed of the friction noise (noise_1, noise_200) and of --z-noise-std")->capture_default_str();
+  app.add_option("--noise-hold", s.noise_hold,
+                 "hold time of the friction noise [s], an integer multiple of --h; 0 = h (not stated in the thesis)")
+      ->capture_default_str();
   app.add_option("--out", out_dir, "output folder for the CSV files")->capture_default_str();
   app.add_option("--json", json_path, "write a machine-readable summary to this file (default: none)");
   app.add_option("--csv-stride", s.csv_stride, "write every k-th sample to the CSV files")->capture_default_str();
@@ -75,6 +82,9 @@ int main(int argc, char** argv) {
   app.add_option("--sweep-f-min", s.sweep_f_min, "sweep: lowest frequency [Hz]")->capture_default_str();
   app.add_option("--sweep-f-max", s.sweep_f_max, "sweep: highest frequency [Hz]")->capture_default_str();
   app.add_option("--sweep-amplitude", s.sweep_amplitude, "sweep: torque amplitude at the bit [N m]")
+      ->capture_default_str();
+  app.add_option("--sweep-settle", s.sweep_settle_min,
+                 "sweep: settling time before the amplitude fit, at least (and >= 3 periods) [s]")
       ->capture_default_str();
   app.add_flag("--no-progress", no_progress, "no progress line on stderr (it is shown only on a terminal anyway)");
 
@@ -143,7 +153,8 @@ int main(int argc, char** argv) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << "\nCSV time series in " << dir.string() << "/ (drill_string_<scenario>_<controller>.csv"
               << (sweep ? ", drill_string_sweep.csv" : "") << "); wall time " << fmt(elapsed, 3) << " s";
-    if (sweep) std::cout << " (scenarios " << fmt(t_runs, 3) << " s, sweep " << fmt(t_sweep, 3) << " s)";
+    if (sweep && !results.empty())
+      std::cout << " (scenarios " << fmt(t_runs, 3) << " s, sweep " << fmt(t_sweep, 3) << " s)";
     std::cout << "\n";
     if (!json_path.empty()) {
       nlohmann::json settings = s.to_json();

@@ -114,12 +114,29 @@ struct Settings {
   int horizon = 300;       ///< i_T of the finite-horizon AR-LQR
   double beta = 0.99;      ///< infinite-horizon AR-LQR shift threshold
   double duration = 0;     ///< simulated horizon [s]; 0 = the scenario's (8 s, 9 s switched)
-  double rtol = 1e-8;      ///< CVODE relative tolerance
-  double atol = 1e-10;     ///< CVODE absolute tolerance
+  /// CVODE tolerances. Tighter than the engine's defaults (1e-8 / 1e-10): with
+  /// those the breakaway from the initial stick phase lands slightly off and
+  /// J_x is 1e-4 too high (measured against RK4 with 5e-7 s steps, which
+  /// these tolerances match to 1e-9; docs/reproduction_drill_string.md).
+  double rtol = 1e-10;
+  double atol = 1e-12;
+  /// Standard deviation of a Gaussian sensor noise on the measured friction
+  /// z [N m]. Default 1e-6 N m (5e-9 of the 206 N m friction): physically
+  /// negligible, but it keeps the AR regression of a decayed, noise-free
+  /// friction signal well posed. With 0 (exact measurement, the thesis'
+  /// assumption) the identified model of the decayed single_friction signal
+  /// turns unstable near t = 5.6 s and the finite-horizon AR-LQR control goes
+  /// bang-bang; whether and when depends on 1e-10-level integration details
+  /// (docs/reproduction_drill_string.md).
+  double z_noise_std = 1e-6;
   double divergence_threshold = 1e5;  ///< ||eps||_inf that stops a run
   double settle_tolerance = 1e-2;     ///< max |eps_i|, i < 8, counted as settled
   double tail_window = 2.0;           ///< window of J_x_tail and the peak-to-peak [s]
   std::uint64_t noise_seed = 1;
+  /// Hold time of the friction noise [s]: a new value every noise_hold (an
+  /// integer multiple of h, so that its jumps fall on sampling instants);
+  /// 0 = h (the scenario's 5 ms at the thesis' h).
+  double noise_hold = 0;
   int csv_stride = 1;
   bool show_progress = true;
   /// false (default): the absolute voltage u_d + u_eps is clipped to [-200, 200] V
@@ -129,6 +146,7 @@ struct Settings {
   int sweep_points = 30;
   double sweep_f_min = 0.1, sweep_f_max = 20;
   double sweep_amplitude = 1;  ///< [N m]
+  double sweep_settle_min = 5;  ///< settling time before the amplitude window, at least [s]
 
   /// @throws UsageError naming the option.
   void validate() const {
@@ -153,6 +171,8 @@ struct Settings {
       throw UsageError("--duration must be finite and >= 0 (0: the scenario's; got " + fmt(duration) + ")");
     if (duration > 0 && duration < h)
       throw UsageError("--duration must be at least one sample --h (got " + fmt(duration) + ")");
+    if (!(std::isfinite(z_noise_std) && z_noise_std >= 0))
+      throw UsageError("--z-noise-std must be finite and >= 0 (got " + fmt(z_noise_std) + ")");
     finite_pos("--rtol", rtol);
     finite_pos("--atol", atol);
     finite_pos("--divergence-threshold", divergence_threshold);
@@ -167,6 +187,16 @@ struct Settings {
       throw UsageError("--sweep-points must be >= 2 when --sweep-f-max > --sweep-f-min");
     if (!(std::isfinite(sweep_amplitude) && sweep_amplitude >= 0))
       throw UsageError("--sweep-amplitude must be finite and >= 0");
+    if (!(std::isfinite(sweep_settle_min) && sweep_settle_min >= 0))
+      throw UsageError("--sweep-settle must be finite and >= 0");
+    if (!(std::isfinite(noise_hold) && noise_hold >= 0))
+      throw UsageError("--noise-hold must be finite and >= 0 (got " + fmt(noise_hold) + ")");
+    if (noise_hold > 0) {
+      const double r = noise_hold / h;
+      if (std::abs(r - std::round(r)) > 1e-9 * std::max(1.0, r) || std::round(r) < 1)
+        throw UsageError("--noise-hold must be an integer multiple of --h (got " + fmt(noise_hold) + " s, h = " +
+                         fmt(h) + " s)");
+    }
   }
 
   adastab::identify::SlidingArOptions<double> identifier() const {
@@ -183,6 +213,7 @@ struct Settings {
     s.f_max = sweep_f_max;
     s.points = sweep_points;
     s.amplitude = sweep_amplitude;
+    s.settle_time_min = sweep_settle_min;
     return s;
   }
 
@@ -196,10 +227,12 @@ struct Settings {
             {"duration", duration},
             {"rtol", rtol},
             {"atol", atol},
+            {"z_noise_std", z_noise_std},
             {"divergence_threshold", divergence_threshold},
             {"settle_tolerance", settle_tolerance},
             {"tail_window", tail_window},
             {"noise_seed", noise_seed},
+            {"noise_hold", noise_hold > 0 ? noise_hold : h},
             {"limits", limits_on_error ? "error" : "absolute"},
             {"Q", "blkdiag(I_8, 0)"},
             {"R", 1e-4},
@@ -215,6 +248,7 @@ inline adastab::plants::DrillStringScenario<double> make_scenario(const std::str
     throw UsageError("unknown scenario '" + name + "' (known: " + join(scenario_names()) + ")");
   auto sc = adastab::plants::drill_string_scenario<double>(name, s.noise_seed);
   if (s.duration > 0) sc.duration = s.duration;
+  for (auto& ch : sc.channels) ch.noise_hold = s.noise_hold > 0 ? s.noise_hold : s.h;
   return sc;
 }
 
@@ -392,7 +426,17 @@ inline void compute_metrics(RunResult& r, const Settings& s) {
   }
   m["fallback_updates"] = rec.size() ? rec.fallback().sum() : 0.0;
   m["saturated_updates"] = r.saturated.size() ? r.saturated.sum() : 0.0;
-  m["max_rho_Az"] = r.rho_Az.size() ? r.rho_Az.maxCoeff() : 0.0;
+  // rho(A_z) of the identified disturbance model (AR controllers only).
+  const bool ar = r.ar_order.size() && r.ar_order.maxCoeff() > 0;
+  m["max_rho_Az"] = ar ? r.rho_Az.maxCoeff() : nan();
+  // First instant with a clearly unstable identified model (rho(A_z) > 1.1):
+  // the finite-horizon gain sums A_z^j over i_T steps (Eq. (3.28)).
+  m["t_unstable_model_s"] = nan();
+  for (Eigen::Index k = 0; ar && k < r.rho_Az.size(); ++k)
+    if (r.rho_Az(k) > 1.1) {
+      m["t_unstable_model_s"] = t(k);
+      break;
+    }
   m["wall_time_s"] = r.wall_time_s;
 }
 
@@ -425,6 +469,8 @@ inline RunResult run(const std::string& scenario, const std::string& controller,
   o.R = Mat::Constant(1, 1, 1.0 / weights.R_dc);
   o.u_offset = Vec::Constant(1, weights.u_offset);
   o.divergence_threshold = s.divergence_threshold;
+  if (s.z_noise_std > 0) o.disturbance_noise_std = Vec::Constant(1, s.z_noise_std);
+  o.noise_seed = s.noise_seed;
   o.show_progress = s.show_progress;
   o.progress_label = "drill_string " + scenario + " " + controller;
   adastab::simulate::SampledDataLoop<double> loop(*w->np, *c, o);
@@ -448,7 +494,7 @@ inline RunResult run(const std::string& scenario, const std::string& controller,
     if (k >= rows) return;
     const auto& d = cp->diagnostics();
     rp->ar_order(k) = d.ar_order;
-    rp->rho_Az(k) = d.spectral_radius;
+    rp->rho_Az(k) = d.ar_order > 0 ? d.spectral_radius : 0.0;
     rp->saturated(k) = d.saturated ? 1.0 : 0.0;
   });
   r.sim = loop.run();
@@ -526,6 +572,9 @@ inline void write_csv(const std::string& path, const RunResult& r, int stride) {
 inline void print_report(std::ostream& os, const std::vector<RunResult>& runs, const Settings& s) {
   os << "Drill string (thesis Sec. 5.1): h = " << s.h << " s, n_max = " << s.n_max << ", S = " << s.S
      << ", S_min = " << s.S_min << ", i_T = " << s.horizon << "; Q = blkdiag(I_8, 0), R = 1e-4; LQG V = 5.5 I, W = 1\n";
+  os << "CVODE rtol " << fmt(s.rtol) << ", atol " << fmt(s.atol) << "; sensor noise on the measured friction "
+     << fmt(s.z_noise_std) << " N m (--z-noise-std); voltage limits on the "
+     << (s.limits_on_error ? "error voltage u_eps" : "absolute voltage u_d + u_eps") << "\n";
   os << "J_x = int eps'Q eps dt (5.26); E_u = int u^2/R_DC dt (5.27) with the absolute voltage; "
         "settle = last time max|eps_0..7| > "
      << fmt(s.settle_tolerance) << "; tail = last " << fmt(s.tail_window) << " s\n\n";
@@ -597,6 +646,16 @@ inline void print_report(std::ostream& os, const std::vector<RunResult>& runs, c
     seen.push_back(r.scenario);
     if (seen.size() == 1) os << "\nNotes:\n";
     os << "  " << r.scenario << ": " << r.notes << "\n";
+  }
+  bool warned = false;
+  for (const auto& r : runs) {
+    const auto it = r.metrics.find("t_unstable_model_s");
+    if (it == r.metrics.end() || !std::isfinite(it->second)) continue;
+    if (!warned) os << "\nUnstable identified disturbance models (rho(A_z) > 1.1; see docs/reproduction_drill_string.md):\n";
+    warned = true;
+    os << "  " << r.scenario << " / " << r.controller << ": first at t = " << fmt(it->second, 4)
+       << " s, max rho(A_z) = " << fmt(r.metrics.at("max_rho_Az"), 3) << ", " << fmt(r.metrics.at("saturated_updates"))
+       << " saturated updates\n";
   }
   bool stopped = false;
   for (const auto& r : runs)
