@@ -18,3 +18,12 @@ if(ADASTAB_BUILD_TESTS AND TARGET own_plant)
   add_test(NAME example.own_plant COMMAND own_plant --check --out ${CMAKE_CURRENT_BINARY_DIR}/own_plant_out)
   set_tests_properties(example.own_plant PROPERTIES PASS_REGULAR_EXPRESSION "check passed" TIMEOUT 300)
 endif()
+
+# ctest cases that run the study binaries (--quick --json, --help, bad input).
+if(ADASTAB_BUILD_TESTS)
+  foreach(f tests_drill_string.cmake tests.cmake)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${f})
+      include(${CMAKE_CURRENT_SOURCE_DIR}/${f})
+    endif()
+  endforeach()
+endif()
