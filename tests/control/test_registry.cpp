@@ -158,6 +158,23 @@ TEST(Registry, LqgIsOutputFeedback) {
   EXPECT_NE(message_of([&] { r.create("lqg", p); }).find("problem.V"), std::string::npos);
 }
 
+TEST(Registry, HinfIsOutputFeedbackWithTheMeasuredDisturbance) {
+  const auto r = adastab::baseline::default_registry<double>();
+  auto p = chain_problem();
+  p.C = Mat::Zero(2, 4);
+  p.C(0, 0) = 1;
+  p.C(1, 1) = 1;
+  p.V = 1e-4 * Mat::Identity(2, 2);
+  auto c = r.create("hinf", p);
+  EXPECT_EQ(c->state_size(), 0);
+  EXPECT_EQ(c->measurement_size(), 2);
+  EXPECT_EQ(c->disturbance_size(), 1);
+  const Vec y = Vec::Ones(2), z = Vec::Zero(1);
+  EXPECT_TRUE(c->update(adastab::ControllerInput<double>::output_feedback(0.0, y, z)).allFinite());
+  p.N = Mat::Zero(4, 1);
+  EXPECT_NE(message_of([&] { r.create("hinf", p); }).find("problem.N"), std::string::npos);
+}
+
 TEST(Registry, LimitsBecomeSaturation) {
   const auto r = adastab::baseline::default_registry<double>();
   auto p = chain_problem();

@@ -18,6 +18,17 @@ namespace adastab {
 namespace baseline {
 
 namespace detail {
+/// Symmetric square root of a symmetric PSD matrix (negative roundoff
+/// eigenvalues clamped to 0): the error weights C1, D12 of the H-infinity
+/// generalised plant.
+template <typename Scalar>
+Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> psd_sqrt(
+    const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& M) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>> es(M);
+  const auto d = es.eigenvalues().cwiseMax(Scalar(0)).cwiseSqrt();
+  return es.eigenvectors() * d.asDiagonal() * es.eigenvectors().transpose();
+}
+
 /// Sizes of the inputs a semi-active scenario feeds (the Lyapunov switching
 /// law reads the measured load parameters); comparators accept and ignore them.
 template <typename Scalar>
@@ -91,6 +102,48 @@ void register_baselines(ControllerRegistry<Scalar>& r) {
         return c;
       },
       "LQG: steady-state Kalman filter + LQR of the sampled plant (Sec. 5.1-5.2, Alg. 5.1)");
+  r.add(
+      "hinf",
+      // Reads A, B, Bz, C, D, Dz, V (optional), Q, R, h, hinf (options). The generalised plant of
+      // Eqs. (5.52)-(5.56): w = [z; v] (disturbance, sensor noise), error e = [Q^1/2 x; R^1/2 u],
+      // measurements [y; z] -- the measured disturbance is an extra, noise-free measurement
+      // (HinfOptions::regularize_measurements adds the eps-noise it needs). The controller reads
+      // y from in.measurement and z from in.disturbance. N is not supported.
+      [](const P& p) -> Ptr {
+        using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+        rg::require_given<Scalar>("A", p.A, "hinf");
+        rg::require_given<Scalar>("B", p.B, "hinf");
+        rg::require_given<Scalar>("C", p.C, "hinf");
+        rg::require_sampling(p.h, "hinf");
+        if (p.N.size() > 0) throw InvalidArgument("problem.N", "is not supported by controller 'hinf' (give N = 0)");
+        const auto Bz = rg::disturbance_input(p);
+        const Eigen::Index n = p.A.rows(), m = p.B.cols(), nd = Bz.cols(), ny = p.C.rows();
+        if (p.Q.rows() != n || p.Q.cols() != n) throw DimensionError("problem.Q", "must be n x n for controller 'hinf'");
+        if (p.R.rows() != m || p.R.cols() != m) throw DimensionError("problem.R", "must be m x m for controller 'hinf'");
+        GeneralizedPlant<Scalar> g;
+        g.A = p.A;
+        g.B2 = p.B;
+        g.B1 = Matrix::Zero(n, nd + ny);
+        g.B1.leftCols(nd) = Bz;
+        g.C1 = Matrix::Zero(n + m, n);
+        g.C1.topRows(n) = detail::psd_sqrt(p.Q);
+        g.D12 = Matrix::Zero(n + m, m);
+        g.D12.bottomRows(m) = detail::psd_sqrt(p.R);
+        g.D11 = Matrix::Zero(n + m, nd + ny);
+        g.C2 = Matrix::Zero(ny + nd, n);
+        g.C2.topRows(ny) = p.C;
+        g.D21 = Matrix::Zero(ny + nd, nd + ny);
+        if (p.Dz.size() > 0) g.D21.topLeftCorner(ny, nd) = p.Dz;
+        if (p.V.size() > 0) g.D21.topRightCorner(ny, ny) = detail::psd_sqrt(p.V);
+        g.D21.bottomLeftCorner(nd, nd).setIdentity();
+        g.D22 = Matrix::Zero(ny + nd, m);
+        if (p.D.size() > 0) g.D22.topRows(ny) = p.D;
+        const auto design = hinf_synthesis(g, p.hinf);
+        auto c = std::make_unique<HinfController<Scalar>>(design, p.h, nd);
+        rg::apply_limits(p, *c);
+        return c;
+      },
+      "output-feedback H-infinity regulator (two Riccati equations, gamma bisection), run sampled (Eqs. (5.52)-(5.56))");
   r.add(
       "passive",
       // Reads A, bilinear, Bz, u_min, u_max, u0 (empty: u_max, maximal damping).

@@ -47,6 +47,7 @@
 // The comparators' option types are fields of ControlProblem, so that one
 // problem value configures every controller a scenario may swap in.
 #include "adastab/baseline/clipped_lqr.hpp"
+#include "adastab/baseline/hinf.hpp"
 #include "adastab/baseline/lqg.hpp"
 #include "adastab/baseline/lqr.hpp"
 #include "adastab/baseline/open_loop_optimal.hpp"
@@ -103,6 +104,7 @@ struct ControlProblem {
   baseline::SkyhookOptions<Scalar> skyhook;
   baseline::OpenLoopOptions open_loop_optimal;
   baseline::LqgOptions<Scalar> lqg;  ///< its kalman.delay is set from measurement_delay
+  baseline::HinfOptions<Scalar> hinf;
 
   Eigen::Index states() const noexcept { return A.rows(); }
   Eigen::Index inputs() const noexcept {
