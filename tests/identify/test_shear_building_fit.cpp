@@ -136,6 +136,26 @@ TEST(ShearBuilding, HarmonicFitRecoversMassesAndDampers) {
   EXPECT_LT(((r2.parameters.damping - p.damping).array() / p.damping.array()).abs().maxCoeff(), 1e-5);
   std::cout << "harmonic fit from a uniform start: " << r2.report.iterations << " iterations, status "
             << r2.report.status << "\n";
+  // The bounded mass map (truth within a factor 2 of the uniform start) and
+  // the quasi-static start also recover the truth; a weak prior stays close.
+  id::HarmonicFitOptions bounded;
+  bounded.mass_bound_ratio = 2.0;
+  const auto rb = id::fit_masses_and_damping(p.stiffness, data, bounded);
+  EXPECT_TRUE(rb.report.converged) << rb.report.status_text;
+  EXPECT_LT(((rb.parameters.mass - p.mass).array() / p.mass.array()).abs().maxCoeff(), 1e-6);
+  id::HarmonicFitOptions qs;
+  qs.initial_mass_rule = id::InitialMass::QuasiStatic;
+  const auto rq = id::fit_masses_and_damping(p.stiffness, data, qs);
+  EXPECT_LT(((rq.initial.mass - p.mass).array() / p.mass.array()).abs().maxCoeff(), 0.05);
+  EXPECT_LT(((rq.parameters.mass - p.mass).array() / p.mass.array()).abs().maxCoeff(), 1e-6);
+  id::HarmonicFitOptions prior;
+  prior.mass_prior_weight = 1e-3;
+  const auto rp = id::fit_masses_and_damping(p.stiffness, data, prior);
+  EXPECT_TRUE(rp.report.converged) << rp.report.status_text;
+  EXPECT_LT(((rp.parameters.mass - p.mass).array() / p.mass.array()).abs().maxCoeff(), 0.05);
+  std::cout << "bounded: " << rb.report.iterations << " it.; quasi-static start: " << rq.report.iterations
+            << " it.; prior 1e-3: " << rp.report.iterations << " it., max rel. mass error "
+            << ((rp.parameters.mass - p.mass).array() / p.mass.array()).abs().maxCoeff() << "\n";
   // Unweighted (A.5) literally: the base source dominates, still exact data.
   id::HarmonicFitOptions o;
   o.weighting = id::HarmonicWeighting::Unweighted;
@@ -181,6 +201,12 @@ TEST(ShearBuilding, Preconditions) {
   EXPECT_THROW(id::fit_masses_and_damping(p.stiffness, data, ho), DimensionError);
   ho.initial_mass = -Vector::Ones(3);
   EXPECT_THROW(id::fit_masses_and_damping(p.stiffness, data, ho), InvalidArgument);
+  id::HarmonicFitOptions hb;
+  hb.mass_bound_ratio = 0.5;
+  EXPECT_THROW(id::fit_masses_and_damping(p.stiffness, data, hb), InvalidArgument);
+  hb.mass_bound_ratio = 0;
+  hb.mass_prior_weight = -1;
+  EXPECT_THROW(id::fit_masses_and_damping(p.stiffness, data, hb), InvalidArgument);
   EXPECT_THROW(id::uniform_frequencies(0.0, 3), InvalidArgument);
   EXPECT_THROW(id::uniform_frequencies(1.0, 0), InvalidArgument);
   EXPECT_THROW(id::shear_building_frf(p, -1.0), InvalidArgument);

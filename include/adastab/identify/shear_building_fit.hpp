@@ -44,14 +44,31 @@
 //  would ignore the 20 force sources. Default (HarmonicWeighting::PerSourcePeak):
 //  s_k = 1 / max_{i,w} Amp_ik, i.e. (A.5) with the amplitudes of each source
 //  chosen so that its largest measured response is 1 m; Unweighted: s_k = 1.
-//  Levenberg-Marquardt in theta = (log m, log c) with the analytic Jacobian
+//  By reciprocity the force block Z^-1 is complex symmetric, so the pair
+//  (i, k), (k, i) enters as one residual of weight sqrt(s_k^2 + s_i^2) on the
+//  weighted mean of the two data values: the same objective up to a
+//  constant, with 230 instead of 420 residuals per frequency for n = 20.
+//  Levenberg-Marquardt in theta = (theta_m, log c), m = m0 exp(theta_m), with
+//  the analytic Jacobian
 //      dG/dm_j = H e_j (w^2 e_j' G + e_{n+1}'),  dG/dc_j = -j w (H s_j)(s_j' G),
 //      d|g|/dp = Re(conj(g) dg/dp) / |g|,       H = Z^-1.
-//  Starting point (when not given): masses from the lowest-frequency base
-//  response, which is quasi-static, G_base(w -> 0) = K^-1 M 1, so
-//  m ~ K Amp_base(w_min) (entries clamped to >= 1e-3 of their mean);
-//  dampers stiffness-proportional, c_j = (2 zeta_0 / w_1) k_j with w_1 the
-//  first natural frequency of (K, M_0) and zeta_0 = initial_damping_ratio.
+//  Starting point m0 (when not given), from the lowest-frequency base
+//  response, which is quasi-static, G_base(w -> 0) = K^-1 M 1:
+//  InitialMass::Uniform (default) spreads the total 1' K Amp_base(w_min)
+//  evenly; InitialMass::QuasiStatic takes m ~ K Amp_base(w_min) floor by floor
+//  (exact for shear-building data; on a real structure the differences of
+//  large K entries amplify the static model error). Dampers stiffness-
+//  proportional, c_j = (2 zeta_0 / w_1) k_j, w_1 the first natural frequency
+//  of (K, M_0), zeta_0 = initial_damping_ratio.
+//  Regularisation (off by default: (A.5) literally). On data that no shear
+//  building fits exactly, (A.5) can be nearly flat along redistributions of
+//  mass between floors, and masses then drift to 0 (M singular). Two
+//  options: mass_prior_weight = rho > 0 appends the residuals
+//  mu theta_m,j, mu = rho ||s_k Amp||_F / sqrt(n) (a weak Gaussian prior on
+//  log(m_j / m0_j): it fixes the flat directions and costs little where the
+//  data decide); mass_bound_ratio = r > 1 maps theta_m smoothly into
+//  m_j in [m0_j / r, m0_j r] (m = m0 exp(L tanh(theta / L)), L = log r),
+//  which converges slowly when bounds are active.
 //
 // Solver (Eigen's unsupported NonLinearOptimization, the MINPACK lmder port)
 // -------------------------------------------------------------------------
@@ -70,7 +87,9 @@
 //  data: at least one frequency, finite > 0, one amplitude matrix n x (n+1)
 //  per frequency, finite >= 0, no source with all-zero amplitudes under
 //  PerSourcePeak; initial masses / dampers empty or n, finite > 0;
-//  max_iterations >= 1; tolerance > 0; initial_damping_ratio > 0.
+//  max_iterations >= 1; tolerance > 0; initial_damping_ratio > 0;
+//  mass_prior_weight finite >= 0; mass_bound_ratio 0 or finite > 1; a
+//  positive quasi-static mass estimate when initial_mass is empty.
 // @throws adastab::DimensionError, adastab::InvalidArgument as above.
 #pragma once
 
@@ -236,8 +255,48 @@ struct HarmonicFunctor {
   const Vec<Scalar>* omega;
   const std::vector<Mat<Scalar>>* amp;
   Vec<Scalar> weight;  // per source
+  Vec<Scalar> m0;      // mass map centre: m = m0 exp(g(theta_m))
+  Scalar L = Scalar(0);  // g = L tanh(theta / L) (masses within m0 e^{+-L}); 0: g = theta
   Eigen::Index n;
-  Eigen::Index values() const { return omega->size() * n * (n + 1); }
+  Vec<Scalar> masses(const Vec<Scalar>& theta) const {
+    Vec<Scalar> m(n);
+    for (Eigen::Index j = 0; j < n; ++j)
+      m(j) = m0(j) * std::exp(L > Scalar(0) ? L * std::tanh(theta(j) / L) : theta(j));
+    return m;
+  }
+  Vec<Scalar> mass_slope(const Vec<Scalar>& theta, const Vec<Scalar>& m) const {  // dm/dtheta
+    Vec<Scalar> d(n);
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const Scalar th = L > Scalar(0) ? std::tanh(theta(j) / L) : Scalar(0);
+      d(j) = m(j) * (Scalar(1) - th * th);
+    }
+    return d;
+  }
+  // Residual entries per frequency: the force block G(:, 0:n) = H is complex
+  // symmetric (reciprocity), so the pair (i, k), (k, i) is one residual with
+  // weight sqrt(s_k^2 + s_i^2) and the weighted mean of the two data values
+  // (the same objective as (A.5) up to a constant); then the base column.
+  struct Entry {
+    Eigen::Index i, k;  // row, source
+    Scalar w;           // weight
+    Scalar wi, wk;      // data weights: target = wk A(i,k) + wi A(k,i)
+  };
+  std::vector<Entry> entries;
+  void build_entries() {
+    entries.clear();
+    for (Eigen::Index k = 0; k < n; ++k)
+      for (Eigen::Index i = 0; i <= k; ++i) {
+        if (i == k) {
+          entries.push_back({i, k, weight(k), Scalar(0), Scalar(1)});
+        } else {
+          const Scalar a = weight(k) * weight(k), b = weight(i) * weight(i);
+          entries.push_back({i, k, std::sqrt(a + b), b / (a + b), a / (a + b)});
+        }
+      }
+    for (Eigen::Index i = 0; i < n; ++i) entries.push_back({i, n, weight(n), Scalar(0), Scalar(1)});
+  }
+  Scalar prior = Scalar(0);  // mu: extra residuals mu theta_m,j (a weak pull towards m0)
+  Eigen::Index values() const { return omega->size() * Eigen::Index(entries.size()) + (prior > Scalar(0) ? n : 0); }
   Eigen::Index inputs() const { return 2 * n; }
 
   // G = Z^-1 [I, M 1] and H = Z^-1.
@@ -251,51 +310,59 @@ struct HarmonicFunctor {
     G.leftCols(n) = H;
     G.col(n) = H * m.template cast<Cplx>();
   }
+  Scalar target(const Mat<Scalar>& A, const Entry& e) const {
+    return e.k < n && e.i != e.k ? e.wk * A(e.i, e.k) + e.wi * A(e.k, e.i) : A(e.i, e.k);
+  }
   int operator()(const Vec<Scalar>& theta, Vec<Scalar>& r) const {
-    const Vec<Scalar> m = theta.head(n).array().exp().matrix(), c = theta.tail(n).array().exp().matrix();
+    const Vec<Scalar> m = masses(theta), c = theta.tail(n).array().exp().matrix();
     CMat H, G;
     Eigen::Index p = 0;
     for (Eigen::Index q = 0; q < omega->size(); ++q) {
       response(m, c, (*omega)(q), H, G);
       const Mat<Scalar>& A = (*amp)[std::size_t(q)];
-      for (Eigen::Index k = 0; k <= n; ++k)
-        for (Eigen::Index i = 0; i < n; ++i) r(p++) = weight(k) * (std::abs(G(i, k)) - A(i, k));
+      for (const Entry& e : entries) r(p++) = e.w * (std::abs(G(e.i, e.k)) - target(A, e));
     }
+    if (prior > Scalar(0))
+      for (Eigen::Index j = 0; j < n; ++j) r(p++) = prior * theta(j);
     return 0;
   }
   int df(const Vec<Scalar>& theta, Mat<Scalar>& J) const {
-    const Vec<Scalar> m = theta.head(n).array().exp().matrix(), c = theta.tail(n).array().exp().matrix();
+    const Vec<Scalar> m = masses(theta), c = theta.tail(n).array().exp().matrix();
+    const Vec<Scalar> dm = mass_slope(theta, m);
     CMat H, G;
     Eigen::Index p0 = 0;
-    const Eigen::Index block = n * (n + 1);
+    const Eigen::Index block = Eigen::Index(entries.size());
     for (Eigen::Index q = 0; q < omega->size(); ++q) {
       const Scalar w = (*omega)(q);
       response(m, c, w, H, G);
-      // d|g_ik|/dg_ik applied as Re(conj(g) dg)/|g|
-      Mat<Scalar> absG = G.cwiseAbs();
+      // d|g_ik| = Re(conj(g) dg) / |g|, with
+      //   masses:  dG = H e_j (w^2 G_j. + e_{n+1}'),  dampers: dG = -j w (H s_j)(s_j' G)
       for (Eigen::Index j = 0; j < n; ++j) {
-        // masses: dG = H e_j (w^2 G_j. + e_{n+1}')
         const auto hj = H.col(j);
         const Eigen::Matrix<Cplx, Eigen::Dynamic, 1> Hs = storey_diff_col(H, j);
-        Eigen::Matrix<Cplx, 1, Eigen::Dynamic> sG =
+        const Eigen::Matrix<Cplx, 1, Eigen::Dynamic> sG =
             (j > 0 ? (G.row(j) - G.row(j - 1)).eval() : G.row(j).eval());
-        for (Eigen::Index k = 0; k <= n; ++k) {
-          const Cplx rowm = w * w * G(j, k) + (k == n ? Cplx(1) : Cplx(0));
-          const Cplx rowc = Cplx(Scalar(0), -w) * sG(k);
-          for (Eigen::Index i = 0; i < n; ++i) {
-            const Eigen::Index row = p0 + k * n + i;
-            const Scalar a = absG(i, k);
-            if (!(a > Scalar(0))) {
-              J(row, j) = J(row, n + j) = Scalar(0);
-              continue;
-            }
-            const Cplx g = std::conj(G(i, k));
-            J(row, j) = weight(k) * m(j) * std::real(g * hj(i) * rowm) / a;
-            J(row, n + j) = weight(k) * c(j) * std::real(g * Hs(i) * rowc) / a;
+        for (std::size_t t = 0; t < entries.size(); ++t) {
+          const Entry& e = entries[t];
+          const Eigen::Index row = p0 + Eigen::Index(t);
+          const Cplx gik = G(e.i, e.k);
+          const Scalar a = std::abs(gik);
+          if (!(a > Scalar(0))) {
+            J(row, j) = J(row, n + j) = Scalar(0);
+            continue;
           }
+          const Cplx rowm = w * w * G(j, e.k) + (e.k == n ? Cplx(1) : Cplx(0));
+          const Cplx rowc = Cplx(Scalar(0), -w) * sG(e.k);
+          const Cplx g = std::conj(gik);
+          J(row, j) = e.w * dm(j) * std::real(g * hj(e.i) * rowm) / a;
+          J(row, n + j) = e.w * c(j) * std::real(g * Hs(e.i) * rowc) / a;
         }
       }
       p0 += block;
+    }
+    if (prior > Scalar(0)) {
+      J.bottomRows(n).setZero();
+      for (Eigen::Index j = 0; j < n; ++j) J(p0 + j, j) = prior;
     }
     return 0;
   }
@@ -419,11 +486,22 @@ enum class HarmonicWeighting {
   Unweighted      ///< s_k = 1: (A.5) literally, unit forces and unit base acceleration
 };
 
+/// Starting masses when HarmonicFitOptions::initial_mass is empty.
+enum class InitialMass {
+  Uniform,     ///< m_j = (1' K Amp_base(w_min)) / n: the quasi-static total mass, spread evenly
+  QuasiStatic  ///< m = K Amp_base(w_min) floor by floor (exact for a shear building's data)
+};
+
 struct HarmonicFitOptions {
   int max_iterations = 200;
   double tolerance = 1e-12;
   HarmonicWeighting weighting = HarmonicWeighting::PerSourcePeak;
-  Eigen::VectorXd initial_mass;     ///< empty: from the quasi-static base response (header)
+  InitialMass initial_mass_rule = InitialMass::Uniform;
+  /// Masses kept within [m0_j / r, m0_j r] (smooth map, header); 0 = unbounded.
+  double mass_bound_ratio = 0.0;
+  /// rho of the weak prior on log(m_j / m0_j) (header); 0 = none (A.5 literally).
+  double mass_prior_weight = 0.0;
+  Eigen::VectorXd initial_mass;     ///< empty: initial_mass_rule
   Eigen::VectorXd initial_damping;  ///< empty: stiffness-proportional at initial_damping_ratio
   double initial_damping_ratio = 0.05;
 };
@@ -463,6 +541,10 @@ HarmonicFitResult<Scalar> fit_masses_and_damping(const Eigen::Matrix<Scalar, Eig
   if (options.max_iterations < 1) throw InvalidArgument("options.max_iterations", "must be >= 1");
   if (!(options.tolerance > 0)) throw InvalidArgument("options.tolerance", "must be > 0");
   if (!(options.initial_damping_ratio > 0)) throw InvalidArgument("options.initial_damping_ratio", "must be > 0");
+  if (!(std::isfinite(options.mass_prior_weight) && options.mass_prior_weight >= 0))
+    throw InvalidArgument("options.mass_prior_weight", "must be finite and >= 0");
+  if (!(options.mass_bound_ratio == 0 || (std::isfinite(options.mass_bound_ratio) && options.mass_bound_ratio > 1)))
+    throw InvalidArgument("options.mass_bound_ratio", "must be 0 (unbounded) or finite and > 1");
   auto check_init = [n](const char* name, const Eigen::VectorXd& v) {
     if (v.size() == 0) return;
     require_size(name, v, n, 1);
@@ -495,9 +577,16 @@ HarmonicFitResult<Scalar> fit_masses_and_damping(const Eigen::Matrix<Scalar, Eig
     Eigen::Index q0;
     data.frequency_hz.minCoeff(&q0);
     Vector m0 = K * data.amplitude[std::size_t(q0)].col(n);
-    const Scalar mean = m0.cwiseAbs().mean();
-    for (Eigen::Index j = 0; j < n; ++j) m0(j) = std::max(m0(j), Scalar(1e-3) * mean);
-    if (!(mean > Scalar(0))) m0.setOnes();
+    const Scalar total = m0.sum();
+    if (!(total > Scalar(0)))
+      throw InvalidArgument("data.amplitude", "the lowest-frequency base response gives no positive mass estimate; "
+                                              "give options.initial_mass");
+    if (options.initial_mass_rule == InitialMass::Uniform) {
+      m0.setConstant(total / Scalar(n));
+    } else {
+      const Scalar mean = total / Scalar(n);
+      for (Eigen::Index j = 0; j < n; ++j) m0(j) = std::max(m0(j), Scalar(1e-3) * mean);
+    }
     res.initial.mass = m0;
   }
   if (options.initial_damping.size() == n) {
@@ -511,7 +600,7 @@ HarmonicFitResult<Scalar> fit_masses_and_damping(const Eigen::Matrix<Scalar, Eig
     res.initial.damping = beta * stiffness;
   }
   Vector theta(2 * n);
-  theta.head(n) = res.initial.mass.array().log().matrix();
+  theta.head(n).setZero();  // m = m0 exp(g(0)) = m0
   theta.tail(n) = res.initial.damping.array().log().matrix();
 
   shear_detail::HarmonicFunctor<Scalar> fun;
@@ -519,10 +608,18 @@ HarmonicFitResult<Scalar> fit_masses_and_damping(const Eigen::Matrix<Scalar, Eig
   fun.omega = &omega;
   fun.amp = &data.amplitude;
   fun.weight = weight;
+  fun.m0 = res.initial.mass;
+  fun.L = options.mass_bound_ratio > 0 ? Scalar(std::log(options.mass_bound_ratio)) : Scalar(0);
   fun.n = n;
+  fun.build_entries();
+  {
+    Scalar ref2 = Scalar(0);
+    for (const Matrix& A : data.amplitude) ref2 += (A * weight.asDiagonal()).squaredNorm();
+    fun.prior = Scalar(options.mass_prior_weight) * std::sqrt(ref2 / Scalar(n));
+  }
   res.report = shear_detail::run_lm(fun, theta, options.max_iterations, Scalar(options.tolerance));
   res.parameters.stiffness = stiffness;
-  res.parameters.mass = theta.head(n).array().exp().matrix();
+  res.parameters.mass = fun.masses(theta);
   res.parameters.damping = theta.tail(n).array().exp().matrix();
   res.source_weight = weight;
   Scalar ref = Scalar(0);
