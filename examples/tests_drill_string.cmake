@@ -3,12 +3,10 @@
 # with a message naming the problem).
 #
 # Two modes in one file:
-#  * include()d from examples/CMakeLists.txt (after the executables exist, and
-#    only when testing is enabled):
-#        if(BUILD_TESTING OR ADASTAB_BUILD_TESTS)
-#          include(${CMAKE_CURRENT_SOURCE_DIR}/tests_drill_string.cmake)
-#        endif()
-#    it registers the tests below;
+#  * include()d from examples/CMakeLists.txt after the executables exist
+#        include(${CMAKE_CURRENT_SOURCE_DIR}/tests_drill_string.cmake)
+#    it registers the tests below (nothing unless ADASTAB_BUILD_TESTS is on and
+#    the drill_string target exists);
 #  * run as a script (cmake -DEXE=.. -DARGS=a|b|c -DEXPECT_RC=.. -DEXPECT_TEXT=..
 #    -P tests_drill_string.cmake): runs EXE with the |-separated ARGS and fails
 #    unless the exit code is EXPECT_RC and the output contains EXPECT_TEXT
@@ -39,6 +37,10 @@ if(CMAKE_SCRIPT_MODE_FILE)
       endif()
     endforeach()
   endif()
+  return()
+endif()
+
+if(NOT ADASTAB_BUILD_TESTS OR NOT TARGET drill_string)
   return()
 endif()
 
