@@ -343,7 +343,9 @@ TEST(HinfController, SampledLoopConvergesToTheContinuousLoop) {
   for (double h : {0.04, 0.02, 0.01, 0.005}) {
     const double e = sampled_error(p, d, 0, h, 2.0, x0, 0.0);
     std::printf("[sampled, initial state] h=%.2e relative error of x(2) %.3e\n", h, e);
-    if (prev > 0) EXPECT_LT(e, 0.7 * prev) << "h = " << h;  // O(h): about halves
+    if (prev > 0) {
+      EXPECT_LT(e, 0.7 * prev) << "h = " << h;  // O(h): about halves
+    }
     prev = e;
   }
   EXPECT_LT(prev, 0.05);
@@ -360,7 +362,9 @@ TEST(HinfController, MeasuredDisturbanceChannelConvergesToTheContinuousLoop) {
   for (double h : {1e-2, 1e-3, 1e-4, 5e-5, 2.5e-5, 1.25e-5}) {
     const double e = sampled_error(d.plant, d, 1, h, 0.5, x0, 1.0);
     std::printf("[sampled, building, ground step] h=%.2e relative error of x(0.5) %.3e\n", h, e);
-    if (prev > 0 && h < 1e-4) EXPECT_LT(e, 0.7 * prev) << "h = " << h;  // O(h): about halves
+    if (prev > 0 && h < 1e-4) {
+      EXPECT_LT(e, 0.7 * prev) << "h = " << h;  // O(h): about halves
+    }
     prev = e;
   }
   EXPECT_LT(prev, 1e-3);
@@ -529,6 +533,28 @@ TEST(HinfSynthesis, Preconditions) {
   bad = {};
   bad.max_bisection_steps = 0;
   expect_error<InvalidArgument>(good, bad, "options.max_bisection_steps");
+  bad = {};
+  bad.max_doublings = -1;
+  expect_error<InvalidArgument>(good, bad, "options.max_doublings");
+  bad = {};
+  bad.gamma_max = 0;
+  expect_error<InvalidArgument>(good, bad, "options.gamma_max");
+  bad = {};
+  bad.measurement_noise_relative = 0;
+  expect_error<InvalidArgument>(good, bad, "options.measurement_noise_relative");
+  bad = {};
+  bad.axis_tolerance = 0;
+  expect_error<InvalidArgument>(good, bad, "options.axis_tolerance");
+  bad = {};
+  bad.rank_tolerance = 1;
+  expect_error<InvalidArgument>(good, bad, "options.rank_tolerance");
+  // An explicit noise weight is applied even with a full-rank D21 and reported.
+  HinfOptions<double> withnoise;
+  withnoise.measurement_noise = 0.1;
+  const auto dn = hinf_synthesis(good, withnoise);
+  EXPECT_EQ(dn.measurement_noise, 0.1);
+  EXPECT_EQ(dn.plant.B1.cols(), good.B1.cols() + 1);
+  EXPECT_GE(dn.gamma_opt, (1 + std::sqrt(3.0)) * (1 - 1e-4));  // more disturbance: no smaller optimum
 }
 
 TEST(HinfSynthesis, HelperPreconditions) {

@@ -128,7 +128,9 @@ TEST(HinfNorm, RandomStableSystemsAgreeWithFrequencySweep) {
     EXPECT_NEAR(r.norm / brute, 1.0, 1e-7) << "trial " << trial;
     EXPECT_GE(r.upper_bound, brute * (1 - 1e-12)) << "trial " << trial;
     // The reported peak is attained.
-    if (std::isfinite(r.peak_frequency)) EXPECT_NEAR(f(r.peak_frequency) / r.norm, 1.0, 1e-12);
+    if (std::isfinite(r.peak_frequency)) {
+      EXPECT_NEAR(f(r.peak_frequency) / r.norm, 1.0, 1e-12);
+    }
   }
 }
 
