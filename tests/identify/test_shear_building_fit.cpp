@@ -162,7 +162,9 @@ TEST(ShearBuilding, HarmonicFitRecoversMassesAndDampers) {
   o.max_iterations = 3;
   const auto capped = id::fit_masses_and_damping(p.stiffness, data, o);
   EXPECT_LE(capped.report.iterations, 3);
-  if (!capped.report.converged) EXPECT_EQ(capped.report.status, -3);  // the cap is reported, not hidden
+  if (!capped.report.converged) {
+    EXPECT_EQ(capped.report.status, -3);  // the cap is reported, not hidden
+  }
 }
 
 TEST(ShearBuilding, Preconditions) {

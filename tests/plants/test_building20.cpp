@@ -197,8 +197,12 @@ TEST(Building20, FramePlantConvergesToTheExactShearBuilding) {
                 "J_x rel err = %.3e\n",
                 m, err_q / qmax, err_f / fmax, err_y / ny, std::abs(Jp - Je) / Je);
     EXPECT_LT(err_q / qmax, m == 1 ? 1e-3 : 5e-4);
-    if (m > 1) EXPECT_LT(err_q, 0.6 * prev);  // converges
-    if (m == 4) EXPECT_LT(err_y / ny, rough ? 0.02 : 5e-3);
+    if (m > 1) {
+      EXPECT_LT(err_q, 0.6 * prev);  // converges
+    }
+    if (m == 4) {
+      EXPECT_LT(err_y / ny, rough ? 0.02 : 5e-3);
+    }
     prev = err_q;
   }
   }
@@ -333,7 +337,9 @@ TEST(Building20, IdentificationOnTheRmAndTheElCentroComparison) {
       const double nrm = (q.col(fl) - q_rm.col(fl)).norm() / q_rm.col(fl).norm();
       std::printf("  SM floor %2d: peak |q| RM %.4f m, SM %.4f m (%+.1f %%), ||q_SM - q_RM|| / ||q_RM|| = %.3f\n",
                   fl + 1, prm, psm, 100 * (psm - prm) / prm, nrm);
-      if (s == &sm) EXPECT_LT(nrm, 0.25) << "floor " << fl + 1;
+      if (s == &sm) {
+        EXPECT_LT(nrm, 0.25) << "floor " << fl + 1;
+      }
     }
   }
 }
