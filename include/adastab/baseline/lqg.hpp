@@ -4,7 +4,9 @@
 // Sec. 5.2), an OUTPUT-FEEDBACK AdaptiveController.
 //
 // Per sampling instant t_k (Algorithm 5.1 with thesis-notes item 13: B_D
-// u(k-1) once, L -> C, the standard steady-state filter of estimate/kalman.hpp):
+// u(k-1) once, L -> C, the standard steady-state filter of estimate/kalman.hpp;
+// the stepping below is estimate::SampledStateEstimator, shared with
+// control::EstimatedStateFeedback):
 //  no delay:  x^(k|k-1) = Ad x^(k-1|k-1) + Bd u(k-1) + Bzd z(k-1)
 //             x^(k|k)   = x^(k|k-1) + M (y(k) - C x^(k|k-1) - Dz z(k))
 //             u(k)      = -K x^(k|k)                          (Eq. (5.54))
@@ -48,7 +50,8 @@
 //
 // Fallback (never NaN): if the estimate or the control becomes non-finite
 // (overflow) or the filter throws, u = 0 is applied (NonFiniteControl /
-// SolverFailed) and the estimate is re-initialised at the next update.
+// SolverFailed) and the estimator is restarted (reset to the prior / first
+// measurement) at the next update.
 // diagnostics(): state_gain = K (m x n), spectral_radius = max(rho(Ad - Bd K),
 // rho(Ad - L C)) (the separated closed loop), phase "estimating".
 //
@@ -77,14 +80,13 @@
 #include "adastab/core/checks.hpp"
 #include "adastab/core/error.hpp"
 #include "adastab/estimate/kalman.hpp"
+#include "adastab/estimate/sampled_state_estimator.hpp"
 
 namespace adastab {
 namespace baseline {
 
-enum class LqgInitialEstimate {
-  FirstMeasurement,  ///< x^ = C^+ (y - D u - Dz z) from the first sample (default)
-  Prior,             ///< prior mean options.x0, corrected by the first sample
-};
+/// FirstMeasurement (x^ = C^+ (y - D u - Dz z), default) or Prior (options.x0).
+using LqgInitialEstimate = estimate::InitialEstimate;
 
 enum class LqgMeasurementSource {
   Measurement,  ///< y = in.measurement (output feedback, state_size() = 0)
@@ -120,6 +122,7 @@ class Lqg final : public AdaptiveController<Scalar> {
   using Options = LqgOptions<Scalar>;
   using Model = estimate::KalmanModel<Scalar>;
   using Filter = estimate::SteadyStateKalman<Scalar>;
+  using Estimator = estimate::SampledStateEstimator<Scalar>;
   using Design = LqrDesign<Scalar>;
 
   /// Filter model + LQR of (model.Ad, model.Bd) with stage cost (Qd, Rd,
@@ -133,20 +136,21 @@ class Lqg final : public AdaptiveController<Scalar> {
   Lqg(const Model& model, Design design, const Options& options = Options())
       : Base(options.measurement_source == LqgMeasurementSource::State ? model.Ad.rows() : 0,
              model.Bd.cols(), checked_channels(model, options), options.parameter_size),
-        filter_(model, options.kalman),
+        estimator_(model, estimator_options(options)),
         design_(std::move(design)),
         opt_(options) {
     init();
   }
 
   const char* name() const noexcept override { return "Lqg"; }
-  const Filter& filter() const noexcept { return filter_; }
+  const Filter& filter() const noexcept { return estimator_.filter(); }
+  const Estimator& estimator() const noexcept { return estimator_; }
   const Design& design() const noexcept { return design_; }
   const Options& options() const noexcept { return opt_; }
   /// u = -K x^.
   const Matrix& gain() const noexcept { return design_.K; }
   /// The estimate of the current state used by the last update.
-  const Vector& estimate() const noexcept { return filter_.current_estimate(); }
+  const Vector& estimate() const noexcept { return estimator_.estimate(); }
   /// max(rho(Ad - Bd K), rho(Ad - L C)).
   Scalar closed_loop_spectral_radius() const noexcept { return rho_; }
 
@@ -157,44 +161,13 @@ class Lqg final : public AdaptiveController<Scalar> {
     const Vector& u_prev = this->last_control();  // the applied (saturated) control of the last interval
     const long long k = this->diagnostics().updates;
     try {
-      if (!started_) {
-        const bool first = opt_.initial_estimate == LqgInitialEstimate::FirstMeasurement;
-        if (delayed_) {
-          // The sample is y(k-1), taken with u = 0, z = 0 (at rest before the start).
-          if (first) filter_.initialize_from_measurement(y, zero_u_, zero_z_);
-          else filter_.correct(y, zero_u_, zero_z_);
-          filter_.predict(zero_u_, zero_z_);
-        } else {
-          if (first) filter_.initialize_from_measurement(y, zero_u_, z);  // D = 0 here
-          else filter_.correct(y, zero_u_, z);
-        }
-        started_ = true;
-      } else {
-        const long long gap = std::max<long long>(1, k - last_k_);
-        if (delayed_) {
-          for (long long i = 1; i < gap; ++i) {
-            filter_.skip_measurement();
-            filter_.predict(u_prev, z_prev_);
-          }
-          filter_.correct(y, u_prev, z_prev_);
-          filter_.predict(u_prev, z_prev_);
-        } else {
-          for (long long i = 0; i < gap; ++i) {
-            if (i > 0) filter_.skip_measurement();
-            filter_.predict(u_prev, z_prev_);
-          }
-          filter_.correct(y, zero_u_, z);  // D = 0: u(k) does not enter y(k)
-        }
-      }
+      estimator_.step(k, y, u_prev, z);  // restarts itself when it throws
     } catch (const std::exception&) {
       this->set_fallback(FallbackReason::SolverFailed);
       u.setZero();
-      started_ = false;
       return;
     }
-    z_prev_ = z;
-    last_k_ = k;
-    u.noalias() = design_.K * filter_.current_estimate();
+    u.noalias() = design_.K * estimator_.estimate();
     u = -u;
   }
 
@@ -202,11 +175,11 @@ class Lqg final : public AdaptiveController<Scalar> {
   /// filter afresh at the next update.
   void fallback_control(const Input&, Eigen::Ref<Vector> u) override {
     u.setZero();
-    started_ = false;
+    estimator_.reset();
   }
 
   void do_reset() override {
-    reset_filter();
+    estimator_.reset();
     auto& d = this->mutable_diagnostics();
     d.state_gain = design_.K;
     d.spectral_radius = rho_;
@@ -219,6 +192,13 @@ class Lqg final : public AdaptiveController<Scalar> {
       throw DimensionError("model.Bd", "must have >= 1 column (the LQG needs a control input)");
     return lqr_gain(model.Ad, model.Bd, Qd, Rd, o.lqr);
   }
+  static typename Estimator::Options estimator_options(const Options& o) {
+    typename Estimator::Options e;
+    e.kalman = o.kalman;
+    e.initial_estimate = o.initial_estimate;
+    e.x0 = o.x0;
+    return e;
+  }
   static Eigen::Index checked_channels(const Model& model, const Options& o) {
     if (o.ignored_disturbance_channels < 0)
       throw InvalidArgument("options.ignored_disturbance_channels", "must be >= 0");
@@ -227,51 +207,30 @@ class Lqg final : public AdaptiveController<Scalar> {
   }
 
   void init() {
-    const Eigen::Index n = filter_.states(), m = filter_.inputs();
-    nz_ = filter_.disturbances();
+    const Filter& f = estimator_.filter();
+    const Eigen::Index n = f.states(), m = f.inputs();
+    nz_ = f.disturbances();
     if (m < 1) throw DimensionError("model.Bd", "must have >= 1 column (the LQG needs a control input)");
     require_size("design.K", design_.K, m, n);
     require_finite("design.K", design_.K);
     if (design_.horizon == LqrHorizon::TimeVarying)
       throw InvalidArgument("options.lqr.horizon",
                             "must be Infinite or Receding (the LQG applies one constant gain)");
-    delayed_ = opt_.kalman.delay == estimate::MeasurementDelay::OneSample;
-    const auto& M = filter_.model();
-    if (!delayed_ && M.D.size() != 0 && M.D.cwiseAbs().maxCoeff() > Scalar(0))
-      throw InvalidArgument("model.D",
-                            "must be zero without a measurement delay (u(k) = -K x^(k|k) would depend "
-                            "on itself through y(k) = C x + D u(k)); use KalmanOptions::delay = OneSample");
+    // model.D (zero without the delay) and options.x0 are checked by the estimator.
     if (opt_.measurement_source == LqgMeasurementSource::State) {
-      require_size("model.C", M.C, n, n);
+      require_size("model.C", f.model().C, n, n);
       this->set_measurement_size(0);
     } else {
-      this->set_measurement_size(filter_.outputs());
+      this->set_measurement_size(f.outputs());
     }
-    if (opt_.x0.size() != 0) {
-      require_size("options.x0", opt_.x0, n, 1);
-      require_finite("options.x0", opt_.x0);
-    }
-    x0_ = opt_.x0.size() != 0 ? opt_.x0 : Vector::Zero(n);
-    zero_u_ = Vector::Zero(m);
-    zero_z_ = Vector::Zero(nz_);
-    z_prev_ = Vector::Zero(nz_);
-    rho_ = std::max(design_.spectral_radius, filter_.estimator_spectral_radius());
+    rho_ = std::max(design_.spectral_radius, f.estimator_spectral_radius());
     do_reset();
   }
-  void reset_filter() {
-    filter_.reset(x0_);
-    z_prev_.setZero();
-    started_ = false;
-    last_k_ = -1;
-  }
 
-  Filter filter_;
+  Estimator estimator_;
   Design design_;
   Options opt_;
   Eigen::Index nz_ = 0;
-  bool delayed_ = false, started_ = false;
-  long long last_k_ = -1;
-  Vector x0_, zero_u_, zero_z_, z_prev_;
   Scalar rho_ = Scalar(0);
 };
 
