@@ -27,3 +27,11 @@ if(ADASTAB_BUILD_TESTS)
     endif()
   endforeach()
 endif()
+
+# `adastab-studies` builds every example binary in one make invocation (so
+# that -j N compiles them in parallel); scripts/demo builds it.
+add_custom_target(adastab-studies)
+foreach(src IN LISTS ADASTAB_EXAMPLE_SOURCES)
+  get_filename_component(stem ${src} NAME_WE)
+  add_dependencies(adastab-studies ${stem})
+endforeach()

@@ -118,10 +118,12 @@ def sweep(folder, out):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("folder", nargs="?", default="out/drill_string", help="folder with the CSV files (default: %(default)s)")
+    ap.add_argument("folder", nargs="?", default=None, help="folder with the CSV files (default: out/drill_string)")
+    ap.add_argument("--dir", dest="dir", default=None, help="the same as FOLDER (the option the other plot scripts take)")
     ap.add_argument("--out", help="folder for the PNG files (default: the CSV folder)")
     ap.add_argument("--no-extras", action="store_true", help="draw only the thesis' two controllers")
     a = ap.parse_args()
+    a.folder = a.dir or a.folder or "out/drill_string"
     if not os.path.isdir(a.folder):
         print("plot_drill_string: no folder %s (run the drill_string binary first)" % a.folder, file=sys.stderr)
         return 2
