@@ -251,6 +251,61 @@ TEST(Zoh, LargeInputMatrixDoesNotDegradeAd) {
   EXPECT_LT(rel_err(r.Bd / 1e10, ref.Bd), 1e-14);
 }
 
+// A storey with a hydraulic actuator (the building of thesis Sec. 5.2, Eqs.
+// (5.36)-(5.44)) in mixed units: x = [q (m); q' (m/s); f_a / s_f], s_f = 1 N
+// (SI, entries of A from 1 to 5.8e9) or 1e6 N (MN, well scaled). The two are
+// similar, x_SI = T x_MN with T = diag(1, 1, 1e6), so the exact results are
+// Ad_SI = T Ad_MN T^-1, Bd_SI = T Bd_MN. Oracle: long-double RK4 of the MN
+// model; the SI model must reproduce it through T (state balancing).
+struct ActuatedStorey {
+  Mat A, B;
+};
+ActuatedStorey actuated_storey(double force_unit) {
+  const double m = 1.0e5, k = 1.0e8, c = 2.0e5, a1 = 5.813e9, a2 = 5.464e7, a3 = 1.621e3;
+  Mat A(3, 3), B = Mat::Zero(3, 1);
+  A << 0, 1, 0,                                   //
+      -k / m, -c / m, 6 * force_unit / m,         //
+      -a1 / force_unit, -a2 / force_unit, -a3;
+  B(2, 0) = a1 / force_unit;
+  return {A, B};
+}
+
+TEST(Zoh, MixedUnitsStateIsBalanced) {
+  const auto si = actuated_storey(1.0), mn = actuated_storey(1.0e6);
+  const Eigen::Vector3d t(1.0, 1.0, 1.0e6);
+  for (double h : {1e-4, 1e-3, 1e-2}) {
+    const auto ref = rk4_zoh(mn.A, mn.B, h, 40000);
+    const auto r = zoh(si.A, si.B, h);
+    const Mat Ad_mn = t.cwiseInverse().asDiagonal() * r.Ad * t.asDiagonal();
+    const Mat Bd_mn = t.cwiseInverse().asDiagonal() * r.Bd;
+    // Row by row: the displacement rows are the small entries an unbalanced
+    // exponential loses (3 % at h = 1e-4 before balancing).
+    for (Eigen::Index i = 0; i < 3; ++i) {
+      EXPECT_LT(rel_err(Ad_mn.row(i), ref.Ad.row(i)), 1e-12) << "Ad row " << i << ", h = " << h;
+      EXPECT_LT(rel_err(Bd_mn.row(i), ref.Bd.row(i)), 1e-12) << "Bd row " << i << ", h = " << h;
+    }
+  }
+}
+
+TEST(ZohCost, MixedUnitsStateIsBalanced) {
+  // x'Qx with Q_SI = T^-1 Q_MN T^-1 is the same cost, so Qd_SI = T^-1 Qd_MN T^-1.
+  const auto si = actuated_storey(1.0), mn = actuated_storey(1.0e6);
+  const Eigen::Vector3d t(1.0, 1.0, 1.0e6);
+  Mat Q_mn(3, 3);
+  Q_mn << 5e7, 0, 0, 0, 5e4, 0, 0, 0, 1.0;
+  const Mat Q_si = t.cwiseInverse().asDiagonal() * Q_mn * t.cwiseInverse().asDiagonal();
+  const Mat R = Mat::Identity(1, 1);
+  const double h = 1e-3;
+  const auto a = zoh_cost(mn.A, mn.B, Q_mn, R, h);
+  const auto b = zoh_cost(si.A, si.B, Q_si, R, h);
+  const Mat Qd_mn_from_si = t.asDiagonal() * b.Qd * t.asDiagonal();
+  const Mat Nd_mn_from_si = t.asDiagonal() * b.Nd;
+  EXPECT_LT((Qd_mn_from_si - a.Qd).norm() / a.Qd.norm(), 1e-12);
+  EXPECT_LT((Nd_mn_from_si - a.Nd).norm() / a.Nd.norm(), 1e-12);
+  EXPECT_LT(std::abs(b.Rd(0, 0) - a.Rd(0, 0)) / a.Rd(0, 0), 1e-12);
+  EXPECT_LT((t.cwiseInverse().asDiagonal() * b.Ad * t.asDiagonal() - a.Ad).norm() / a.Ad.norm(), 1e-12);
+}
+
 TEST(ZohCost, MatchesFineRk4Integration) {
   std::mt19937 rng(99);
   for (const auto& c : reference_cases()) {

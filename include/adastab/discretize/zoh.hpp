@@ -27,11 +27,18 @@
 //  a singular A (rigid-body modes, integrators) is handled exactly.
 //
 //  Balancing: Eigen chooses the number of squarings from the 1-norm of the
-//  whole block matrix, so an input matrix (or weight) much larger than h A
-//  would cause needless squarings ("overscaling") and lose accuracy in Ad.
-//  The input columns (and W) are therefore scaled by a power of two before the
-//  exponential and unscaled afterwards; with powers of two this similarity
-//  transformation is exact in floating point.
+//  whole block matrix, and its error is relative to that norm. Two
+//  similarity transformations by exact powers of two (no rounding error when
+//  undone) keep the norm honest:
+//   1. the STATE is balanced first (linalg/balance.hpp, Osborne / xGEBAL
+//      with the rows of B and the columns of Q): a model in mixed units, such
+//      as the building of Sec. 5.2 with forces in N (entries of A from 1 to
+//      5.8e9), otherwise loses the small entries of Ad, Bd (measured before
+//      this step: 3 % error in the displacement rows of Bd at h = 1e-4 s);
+//      exp(h D^-1 A D) = D^-1 e^{A h} D;
+//   2. the input columns (and W) are scaled so that their norm does not
+//      exceed that of h A (an input matrix much larger than A would cause
+//      needless squarings, "overscaling").
 //
 //  Accuracy / limits: the block exponential is backward stable in the sense of
 //  the Pade method. For the cost, G12 contains e^{-A' h}; for a very stiff A
@@ -59,6 +66,7 @@
 
 #include "adastab/core/checks.hpp"
 #include "adastab/core/error.hpp"
+#include "adastab/linalg/balance.hpp"
 
 namespace adastab {
 namespace discretize {
@@ -128,18 +136,23 @@ void zoh_impl(const DynMatrix<Scalar>& A, const DynMatrix<Scalar>& inputs, Scala
               DynMatrix<Scalar>& Ad, DynMatrix<Scalar>& Gd) {
   const Eigen::Index n = A.rows();
   const Eigen::Index m = inputs.cols();
-  // Scale the input block so that its 1-norm does not exceed that of A (or 1/h
-  // when A = 0): avoids overscaling in the Pade squaring count.
-  const Scalar normA = l1_norm(A);
+  // 1. State balancing, x = D x_b (exact powers of two, see the header).
+  const Eigen::Matrix<Scalar, Eigen::Dynamic, 1> d =
+      linalg::balance_state<Scalar>(A, inputs, DynMatrix<Scalar>::Zero(0, n));
+  const DynMatrix<Scalar> Ab = d.cwiseInverse().asDiagonal() * A * d.asDiagonal();
+  const DynMatrix<Scalar> Gb = d.cwiseInverse().asDiagonal() * inputs;
+  // 2. Scale the input block so that its 1-norm does not exceed that of A (or
+  // 1/h when A = 0): avoids overscaling in the Pade squaring count.
+  const Scalar normA = l1_norm(Ab);
   const Scalar target = normA > Scalar(0) ? normA : Scalar(1) / h;
-  const Scalar s = pow2_downscale(l1_norm(inputs), target);
+  const Scalar s = pow2_downscale(l1_norm(Gb), target);
 
   DynMatrix<Scalar> M = DynMatrix<Scalar>::Zero(n + m, n + m);
-  M.topLeftCorner(n, n) = h * A;
-  M.topRightCorner(n, m) = (h * s) * inputs;
+  M.topLeftCorner(n, n) = h * Ab;
+  M.topRightCorner(n, m) = (h * s) * Gb;
   const DynMatrix<Scalar> E = M.exp();
-  Ad = E.topLeftCorner(n, n);
-  Gd = E.topRightCorner(n, m) / s;
+  Ad = d.asDiagonal() * E.topLeftCorner(n, n) * d.cwiseInverse().asDiagonal();
+  Gd = d.asDiagonal() * E.topRightCorner(n, m) / s;
 }
 
 }  // namespace detail
@@ -234,8 +247,14 @@ ZohCostResult<typename DerivedA::Scalar> zoh_cost(const Eigen::MatrixBase<Derive
   require_size("N", N, n, m);
   require_finite("N", N);
 
-  const Matrix Am = A, Bm = B;
-  // Balancing by exact powers of two (see header): input columns scaled by sb
+  // 1. State balancing, x = D x_b (see the header): A_b = D^-1 A D,
+  // B_b = D^-1 B, Q_b = D Q D, N_b = D N; undone exactly at the end.
+  const Matrix Q0 = Q, N0 = N;
+  const Eigen::Matrix<Scalar, Eigen::Dynamic, 1> d = linalg::balance_state<Scalar>(Matrix(A), Matrix(B), Q0);
+  const auto Di = d.cwiseInverse().asDiagonal();
+  const Matrix Am = Di * A * d.asDiagonal(), Bm = Di * B;
+  const Matrix Qb = d.asDiagonal() * Q0 * d.asDiagonal(), Nb = d.asDiagonal() * N0;
+  // 2. Balancing by exact powers of two (see header): input columns scaled by sb
   // (F_s = D^-1 F D, D = diag(I, sb I), W_s = D W D), then the weight by sw
   // (G12 scales linearly with W). Wd = D^-1 (Wd_s / sw) D^-1.
   const Scalar normA = detail::l1_norm(Am);
@@ -246,9 +265,9 @@ ZohCostResult<typename DerivedA::Scalar> zoh_cost(const Eigen::MatrixBase<Derive
   F.topLeftCorner(n, n) = Am;
   F.topRightCorner(n, m) = sb * Bm;
   Matrix W(p, p);
-  W.topLeftCorner(n, n) = (Q + Q.transpose()) / Scalar(2);
-  W.topRightCorner(n, m) = sb * N;
-  W.bottomLeftCorner(m, n) = sb * N.transpose();
+  W.topLeftCorner(n, n) = (Qb + Qb.transpose()) / Scalar(2);
+  W.topRightCorner(n, m) = sb * Nb;
+  W.bottomLeftCorner(m, n) = sb * Nb.transpose();
   W.bottomRightCorner(m, m) = (sb * sb) * (R + R.transpose()) / Scalar(2);
   const Scalar normF = detail::l1_norm(F);
   const Scalar sw = detail::pow2_downscale(detail::l1_norm(W), normF > Scalar(0) ? normF : Scalar(1) / h);
@@ -265,10 +284,10 @@ ZohCostResult<typename DerivedA::Scalar> zoh_cost(const Eigen::MatrixBase<Derive
   Wd = (Wd + Wd.transpose()).eval() / (Scalar(2) * sw);
 
   ZohCostResult<Scalar> r;
-  r.Ad = G22.topLeftCorner(n, n);
-  r.Bd = G22.topRightCorner(n, m) / sb;
-  r.Qd = Wd.topLeftCorner(n, n);
-  r.Nd = Wd.topRightCorner(n, m) / sb;
+  r.Ad = d.asDiagonal() * G22.topLeftCorner(n, n) * Di;
+  r.Bd = d.asDiagonal() * G22.topRightCorner(n, m) / sb;
+  r.Qd = Di * Wd.topLeftCorner(n, n) * Di;
+  r.Nd = Di * Wd.topRightCorner(n, m) / sb;
   r.Rd = Wd.bottomRightCorner(m, m) / (sb * sb);
   return r;
 }

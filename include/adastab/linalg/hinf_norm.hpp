@@ -89,6 +89,7 @@
 
 #include "adastab/core/checks.hpp"
 #include "adastab/core/error.hpp"
+#include "adastab/linalg/balance.hpp"
 
 namespace adastab {
 namespace linalg {
@@ -129,47 +130,9 @@ using HMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
 template <typename Scalar>
 using HVector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
 
-template <typename Scalar>
-Scalar pow2_near(Scalar ratio) {
-  if (!(ratio > Scalar(0)) || !std::isfinite(static_cast<double>(ratio))) return Scalar(1);
-  const int e = static_cast<int>(std::lround(std::log2(static_cast<double>(ratio))));
-  return std::ldexp(Scalar(1), std::max(-60, std::min(60, e)));
-}
-
-/// Osborne balancing of the state of (A, B, C) with powers of two (LAPACK
-/// gebal without permutations, extended by the rows of B and the columns of C
-/// as in ssbal): returns d with A_bal = D^-1 A D, B_bal = D^-1 B, C_bal = C D,
-/// D = diag(d); the off-diagonal 1-norms of row and column i (including B's
-/// row and C's column) are equalised within a factor of 2.
-template <typename Scalar>
-HVector<Scalar> balance_state(const HMatrix<Scalar>& A, const HMatrix<Scalar>& B, const HMatrix<Scalar>& C) {
-  using std::abs;
-  const Eigen::Index n = A.rows();
-  HMatrix<Scalar> Ab = A.cwiseAbs();
-  HVector<Scalar> brow = B.cols() > 0 ? HVector<Scalar>(B.cwiseAbs().rowwise().sum()) : HVector<Scalar>::Zero(n);
-  HVector<Scalar> ccol = C.rows() > 0 ? HVector<Scalar>(C.cwiseAbs().colwise().sum().transpose()) : HVector<Scalar>::Zero(n);
-  HVector<Scalar> d = HVector<Scalar>::Ones(n);
-  for (int sweep = 0; sweep < 200; ++sweep) {
-    bool changed = false;
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const Scalar c = Ab.col(i).sum() - Ab(i, i) + ccol(i);
-      const Scalar r = Ab.row(i).sum() - Ab(i, i) + brow(i);
-      if (!(c > Scalar(0)) || !(r > Scalar(0))) continue;
-      const Scalar f = pow2_near(std::sqrt(r / c));
-      if (f == Scalar(1)) continue;
-      if (c * f + r / f < Scalar(0.95) * (c + r)) {
-        Ab.col(i) *= f;
-        ccol(i) *= f;
-        Ab.row(i) /= f;
-        brow(i) /= f;
-        d(i) *= f;
-        changed = true;
-      }
-    }
-    if (!changed) break;
-  }
-  return d;
-}
+// Balancing lives in linalg/balance.hpp (zoh uses it too); the old names stay.
+using ::adastab::linalg::balance_state;
+using ::adastab::linalg::pow2_near;
 
 /// 1-norm (max column sum), 0 for an empty matrix.
 template <typename Scalar>
