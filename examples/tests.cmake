@@ -1,7 +1,8 @@
 # ctest registrations that run the study binaries themselves (issue 6, item 9):
 # a short --quick --json run of each, and the exit status 2 on bad input.
 # The physics assertions on the same study code are the GoogleTest suites
-# tests/examples/test_damaged_oscillators_example.cpp and test_beam_example.cpp.
+# tests/examples/test_damaged_oscillators_example.cpp, test_beam_example.cpp and
+# test_building20_example.cpp.
 #
 # Include from examples/CMakeLists.txt after the example targets are defined
 # (include(${CMAKE_CURRENT_SOURCE_DIR}/tests.cmake)); it does nothing unless
@@ -49,4 +50,25 @@ if(TARGET beam_moving_load)
   adastab_example_exit_test(example_beam_moving_load_bad_scenario 2 ${_beam} --scenario constant_sped)
   adastab_example_exit_test(example_beam_moving_load_undamped_mode 2 ${_beam} --layout equidistant)
   adastab_example_exit_test(example_beam_moving_load_bad_folder 2 ${_beam} --out /proc/adastab/none)
+endif()
+
+if(TARGET building20)
+  # 5 s of El Centro with the FE model as plant; ar_lqr_infinite, lqg, hinf
+  # (effort-matched on the SM), uncontrolled: about 20-30 s.
+  add_test(NAME example_building20_quick
+           COMMAND building20 --quick --no-progress --out ${_adastab_example_out}/building20
+                   --json ${_adastab_example_out}/building20.json)
+  set_tests_properties(example_building20_quick PROPERTIES
+    TIMEOUT 180 LABELS example
+    PASS_REGULAR_EXPRESSION "lowest J_x\\(T\\) among ar_lqr_infinite, lqg, hinf: ar_lqr_infinite")
+  set(_b20 $<TARGET_FILE:building20>)
+  adastab_example_exit_test(example_building20_bad_h 2 ${_b20} --h 0)
+  adastab_example_exit_test(example_building20_bad_S 2 ${_b20} --S 5)
+  adastab_example_exit_test(example_building20_bad_horizon 2 ${_b20} --horizon -1)
+  adastab_example_exit_test(example_building20_bad_duration 2 ${_b20} --duration -3)
+  adastab_example_exit_test(example_building20_bad_scenario 2 ${_b20} --scenario el_centr)
+  adastab_example_exit_test(example_building20_bad_controller 2 ${_b20} --controller ar_lqr,lqg)
+  adastab_example_exit_test(example_building20_bad_sm 2 ${_b20} --sm ansys)
+  adastab_example_exit_test(example_building20_bad_record 2 ${_b20} --scenario record --record /nonexistent/record.csv)
+  adastab_example_exit_test(example_building20_bad_folder 2 ${_b20} --out /proc/adastab/none)
 endif()
