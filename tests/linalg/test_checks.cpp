@@ -226,6 +226,35 @@ TEST(Pbh, RandomMechanicalSystemsAreControllableAndUnitInvariant) {
   }
 }
 
+// State units must not matter either: a storey with a hydraulic actuator
+// (thesis Sec. 5.2, Eqs. (5.36)-(5.44)) with its force state in N (SI:
+// ||Ad||_F ~ 1e7 at h = 0.01 s) or in MN (well scaled) is the same system up
+// to x_SI = diag(1, 1, 1e6) x_MN. Without state balancing the margins
+// tol ||A||_F made every mode with |lambda| >= 0.85 "marginal" in SI.
+TEST(Pbh, StateUnitsDoNotMatter) {
+  const double m = 1.0e5, k = 1.0e8, c = 2.0e5, a1 = 5.813e9, a2 = 5.464e7, a3 = 1.621e3;
+  for (double force_unit : {1.0, 1.0e6}) {
+    SCOPED_TRACE(force_unit);
+    Mat A(3, 3), B = Mat::Zero(3, 1);
+    A << 0, 1, 0, -k / m, -c / m, 6 * force_unit / m, -a1 / force_unit, -a2 / force_unit, -a3;
+    B(2, 0) = a1 / force_unit;
+    const Mat Cy = A.row(1);  // the floor accelerometer
+    const auto d = adastab::discretize::zoh(A, B, 0.01);
+    EXPECT_TRUE(is_controllable(d.Ad, d.Bd));
+    EXPECT_TRUE(is_observable(d.Ad, Cy));
+    EXPECT_TRUE(is_detectable(d.Ad, Cy));
+    // A marginal mode that no input reaches and no sensor sees (a decoupled
+    // integrator state appended) must still be found.
+    Mat A4 = Mat::Zero(4, 4), B4 = Mat::Zero(4, 1), C4 = Mat::Zero(1, 4);
+    A4.topLeftCorner(3, 3) = d.Ad;
+    A4(3, 3) = 1.0;
+    B4.topRows(3) = d.Bd;
+    C4.leftCols(3) = Cy;
+    EXPECT_FALSE(is_stabilizable(A4, B4));
+    EXPECT_FALSE(is_detectable(A4, C4));
+  }
+}
+
 TEST(Pbh, DualityAndTolerance) {
   std::mt19937 rng(5);
   const Mat A = adastab::test::random_gaussian(5, 5, rng);

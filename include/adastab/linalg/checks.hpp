@@ -28,7 +28,11 @@
 //    (A, C) is observable / detectable iff (A', C') is controllable / stabilisable.
 //
 // Tolerances (rank decisions in floating point are inherently tolerance-based):
-//  Let tol be the relative tolerance (default sqrt(eps): 1.5e-8 in double,
+//  The state is first balanced (linalg/balance.hpp, exact powers of two):
+//  the rank and the eigenvalues do not change, and the norms below become
+//  those of the balanced model, so the answer does not depend on the units of
+//  the states either (a model with forces in N beside metres has ||A|| ~ 1e7).
+//  All norms below are of the balanced A and B. Let tol be the relative tolerance (default sqrt(eps): 1.5e-8 in double,
 //  3.5e-4 in float). Since the rank of [A - lambda I, B] does not depend on the
 //  scaling of B's columns, B is first scaled to the Frobenius norm of A (so the
 //  answer does not depend on the input units; if A = 0, to unit norm), then
@@ -69,6 +73,7 @@
 
 #include "adastab/core/checks.hpp"
 #include "adastab/core/error.hpp"
+#include "adastab/linalg/balance.hpp"
 
 namespace adastab {
 namespace linalg {
@@ -119,10 +124,18 @@ Eigen::Matrix<std::complex<Real>, Eigen::Dynamic, 1> eigenvalues(const RealMatri
 /// PBH core: is rank [A - lambda I, B] = n for every eigenvalue that matters?
 /// `only_unstable` selects stabilisability (true) vs controllability (false).
 template <typename Real>
-bool pbh_full_rank(const RealMatrix<Real>& A, const RealMatrix<Real>& B, bool only_unstable,
+bool pbh_full_rank(const RealMatrix<Real>& A_in, const RealMatrix<Real>& B_in, bool only_unstable,
                    TimeDomain domain, Real tol) {
   using Complex = std::complex<Real>;
-  const Eigen::Index n = A.rows(), m = B.cols();
+  const Eigen::Index n = A_in.rows(), m = B_in.cols();
+  // State balancing (powers of two, linalg/balance.hpp): rank [A - lambda I, B]
+  // and the eigenvalues are invariant under x = D x_b, but ||A||_F, which sets
+  // the margins below, is not. Unbalanced, a model in mixed units (the
+  // building of Sec. 5.2 with forces in N: ||Ad||_F = 2e7) would take every
+  // |lambda| >= 0.69 for marginal.
+  const Eigen::Matrix<Real, Eigen::Dynamic, 1> d = balance_state<Real>(A_in, B_in, RealMatrix<Real>::Zero(0, n));
+  const RealMatrix<Real> A = d.cwiseInverse().asDiagonal() * A_in * d.asDiagonal();
+  const RealMatrix<Real> B = d.cwiseInverse().asDiagonal() * B_in;
   const Real normA = A.norm();
   const Real normB = B.norm();
   // Unit invariance: rank is unchanged by scaling B; scale it to ||A||_F.
