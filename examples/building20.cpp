@@ -48,6 +48,10 @@ int main(int argc, char** argv) {
                  "alpha shift of ar_lqr_infinite: alpha = beta / rho(A_z) when rho >= beta (Alg. 3.4 step 7; value "
                  "not stated in the thesis), in (0, 1)")
       ->capture_default_str();
+  app.add_option("--alpha-policy", s.alpha_policy,
+                 "cached (alpha rounded down onto the grid 0.99^k, allocation-free) or exact (alpha = beta / rho, "
+                 "DARE re-solved when alpha changes)")
+      ->capture_default_str();
   app.add_option("--horizon", s.horizon, "horizon i_T of ar_lqr_finite in samples (thesis: ~5000 needed; >= 1)")
       ->capture_default_str();
   app.add_option("--R", s.r, "R = r I of the adaptive controllers (thesis 5e6, Eq. (5.50))")->capture_default_str();

@@ -104,7 +104,8 @@ def plot_scenario(sc, runs, out):
         ax[1].set_xticklabels([n for n, _, _ in names], fontsize=8)
         ax[1].axhline(1.0, color="k", lw=0.6)
         ax[1].set_title("normalised to the adaptive controller (Fig. %s (b))" % f2)
-        ax[1].legend(fontsize=7, loc="lower right")
+        ax[1].set_ylim(0, 1.3 * max(jx + u2))
+        ax[1].legend(fontsize=7, loc="upper left")
     else:
         ax[1].set_axis_off()
     fig.tight_layout()

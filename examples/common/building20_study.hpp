@@ -136,6 +136,10 @@ struct Settings {
   /// Target of the alpha shift (Algorithm 3.4 step 7: alpha = beta / rho(A_z)
   /// when rho >= beta, beta < 1). The thesis gives no value; 0.99.
   double beta = 0.99;
+  /// How alpha is realised: "cached" (rounded down onto the grid 0.99^k,
+  /// allocation-free, the library default) or "exact" (alpha = beta / rho,
+  /// the 60-state DARE re-solved whenever alpha changes).
+  std::string alpha_policy = "cached";
   int horizon = 5000;       ///< i_T of ar_lqr_finite (thesis: ~5000 needed)
   double r = 5e6;           ///< R = r I of the adaptive controllers (5.50)
   std::string sm = "identified";  ///< identified | wasilewski
@@ -167,6 +171,8 @@ struct Settings {
                        std::to_string(S_min) + ")");
     if (S_min > S) throw UsageError("--S-min (" + std::to_string(S_min) + ") must be <= --S (" + std::to_string(S) + ")");
     if (!(std::isfinite(beta) && beta > 0 && beta < 1)) throw UsageError("--alpha (beta) must be in (0, 1) (got " + fmt(beta) + ")");
+    if (alpha_policy != "cached" && alpha_policy != "exact")
+      throw UsageError("--alpha-policy must be cached or exact (got '" + alpha_policy + "')");
     if (horizon < 1) throw UsageError("--horizon must be >= 1 (got " + std::to_string(horizon) + ")");
     if (!(std::isfinite(r) && r > 0)) throw UsageError("--R must be finite and > 0 (got " + fmt(r) + ")");
     if (sm != "identified" && sm != "wasilewski")
@@ -200,7 +206,7 @@ struct Settings {
   nlohmann::json to_json() const {
     return {{"h", h},         {"S", S},
             {"S_min", S_min}, {"n_max", n_max},
-            {"beta", beta},   {"i_T", horizon},
+            {"beta", beta},   {"alpha_policy", alpha_policy}, {"i_T", horizon},
             {"R", r},         {"sm", sm},
             {"duration", duration}, {"record", record},
             {"noise", noise}, {"ground_noise", ground_noise},
@@ -355,6 +361,8 @@ inline std::unique_ptr<Controller> make_controller(const std::string& name, cons
     adastab::control::ArLqrInfiniteOptions<double> o;
     o.identifier = {s.identifier()};
     o.beta = s.beta;
+    o.alpha_policy = s.alpha_policy == "exact" ? adastab::control::AlphaPolicy::Exact
+                                               : adastab::control::AlphaPolicy::Cached;
     return detail::estimated(
         std::make_unique<adastab::control::ArLqrInfinite<double>>(A, B, Bz, s.h, Q, sm.control_weight(s.r), o),
         b.kalman);
@@ -518,8 +526,10 @@ inline double sm_effort(const std::string& controller, const Building& b, const 
 /// Matches a comparator's ||u||_2 to `target` and runs it on the RM (the
 /// returned run is the RM run at the rho used). Never throws for a failed
 /// match: the best point found is used and the note says why.
+/// rho_start > 0 replaces Table 5.6's value as the first point of the search.
 inline RunResult matched_run(const std::string& scenario, const std::string& controller, const Building& b,
-                             const Settings& s, const adastab::io::SampledGroundMotion& xg, double target) {
+                             const Settings& s, const adastab::io::SampledGroundMotion& xg, double target,
+                             double rho_start = 0) {
   const auto t0 = std::chrono::steady_clock::now();
   RunResult out;
   out.scenario = scenario;
@@ -538,8 +548,8 @@ inline RunResult matched_run(const std::string& scenario, const std::string& con
   } else {
     // Stage 1: the SM as the plant (exact ZOH steps, milliseconds per run).
     adastab::tune::EffortMatchingOptions<double> o1;
-    o1.rho_initial = em.rho_thesis;
-    o1.bracket_factor = 4;
+    o1.rho_initial = rho_start > 0 ? rho_start : em.rho_thesis;
+    o1.bracket_factor = rho_start > 0 ? 1.5 : 4;
     // Matched tighter than the RM stage needs: the RM refines from here.
     o1.relative_tolerance = s.effort_match == "sm" ? s.match_tolerance : 0.25 * s.match_tolerance;
     o1.max_iterations = 40;
@@ -635,10 +645,17 @@ inline std::vector<RunResult> run_scenario(const std::string& scenario, const st
     out.push_back(plain("ar_lqr_infinite"));
     if (out.back().run.has_criteria) target = out.back().run.criteria.effort;
   }
+  double rho_lqg = 0;
   for (const auto& c : controllers) {
     if (c == "ar_lqr_infinite") continue;
     if (effort_matched(c)) {
-      RunResult r = matched_run(scenario, c, b, s, xg, target);
+      // Each H-infinity synthesis of the 60-state problem costs seconds, so
+      // its search starts near the answer: 3 x the LQG's matched rho (the
+      // ratio measured on this study, 2.6-3.0; Table 5.6's is ~48 for its
+      // own model), else Table 5.6's value.
+      const double start = c == "hinf" && rho_lqg > 0 ? 3.0 * rho_lqg : 0.0;
+      RunResult r = matched_run(scenario, c, b, s, xg, target, start);
+      if (c == "lqg" && r.match && r.match->converged) rho_lqg = r.match->rho;
       fill_metrics(r, steps);
       out.push_back(std::move(r));
     } else {
@@ -755,7 +772,8 @@ inline void print_scenario_report(std::ostream& os, const std::vector<RunResult>
   }
   {
     std::vector<std::string> row{"status"};
-    for (const auto& r : runs) row.push_back(r.status == "ok" ? "ok" : "STOPPED");
+    for (const auto& r : runs)
+      row.push_back(r.status == "ok" ? "ok" : "STOPPED at " + fmt(r.run.sim.stop_time, 4) + " s");
     t.add(row);
   }
   t.print(os);
