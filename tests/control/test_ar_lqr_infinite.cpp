@@ -208,7 +208,9 @@ void run_scalar(const ScalarCase& c, AlphaPolicy policy, ArLqrPath path) {
           EXPECT_DOUBLE_EQ(d.alpha, exact);  // alpha = beta / rho, Algorithm 3.4 step 7
         } else {
           EXPECT_LE(d.alpha, exact);  // rounded down onto the grid
-          EXPECT_GT(d.alpha, 0.99 * exact * (1 - 1e-12));
+          // The grid's guarantee: the discount gap 1 - alpha is within the
+          // factor alpha_grid_growth (1.1) of the exact one.
+          EXPECT_LE(1.0 - d.alpha, 1.1 * (1.0 - exact) * (1 + 1e-12));
         }
         alpha = d.alpha;
       } else {
@@ -527,8 +529,8 @@ TEST(ArLqrInfinite, ConstructorPreconditionsThrowNamingTheArgument) {
   }
   {
     Opts o;
-    o.alpha_grid_ratio = 1.0;
-    expect_arg([&] { Ctrl c(plant, Q, R, o); }, "options.alpha_grid_ratio");
+    o.alpha_grid_growth = 1.0;
+    expect_arg([&] { Ctrl c(plant, Q, R, o); }, "options.alpha_grid_growth");
     o = Opts();
     o.alpha_min = 0.0;
     expect_arg([&] { Ctrl c(plant, Q, R, o); }, "options.alpha_min");

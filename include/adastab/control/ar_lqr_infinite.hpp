@@ -36,9 +36,16 @@
 // m n n_z + n_max^3) instead of a DARE of order n + n_z.
 //
 // Alpha policies (options.alpha_policy):
-//  * Cached (default): alpha is rounded DOWN onto the geometric grid
-//    alpha_k = q^k, q = alpha_grid_ratio, k = 0..K, alpha_K >= alpha_min; the
-//    smaller alpha keeps alpha rho <= beta < 1 (Theorem 3.2). Every grid
+//  * Cached (default): alpha is rounded DOWN onto the grid {1} and
+//    1 - alpha_k = (1 - beta) r^(k - k0), r = alpha_grid_growth, k = 0..K,
+//    r^-k0 ~ 1/10 (the grid starts at 1 - alpha_0 ~ (1 - beta) / 10, for
+//    beta <= rho < 1, and passes through beta), alpha_K >= alpha_min; the smaller alpha keeps
+//    alpha rho <= beta < 1 (Theorem 3.2). The grid is uniform in
+//    log(1 - alpha) because the discount horizon 1 / (1 - alpha^2) is what the
+//    law depends on: a grid uniform in alpha (q^k) rounds alpha = 0.999
+//    (beta = 0.999, rho = 1: a periodic disturbance) down to 0.99, a horizon
+//    ten times shorter (measured on the building of Sec. 5.2: J_x 1659 vs
+//    176 J s with the exact alpha). Every grid
 //    point is solved at construction, so update() never solves a DARE and
 //    never allocates. A required alpha below alpha_min (rho > beta/alpha_min)
 //    is a cache miss: the last valid law is kept (SolverFailed).
@@ -61,7 +68,7 @@
 //
 // Constructor preconditions (argument names): plant.Ad/Bd/Bzd (sizes,
 // finite), Q (n x n, symmetric PSD), R (m x m, SPD), options.beta in (0, 1),
-// options.alpha_grid_ratio in (0, 1), options.alpha_min in (0, 1],
+// options.alpha_grid_growth > 1, options.alpha_min in (0, 1],
 // options.gelfand_power >= 1, options.identifier (count, n_max >= 1,
 // min_samples >= n_max + 1, capacity >= min_samples; the identifier itself
 // requires min_samples >= 2 n_max + 1 and throws naming "min_samples"), h > 0
@@ -102,8 +109,9 @@ struct ArLqrInfiniteOptions {
   /// Shift threshold and target, alpha = beta / rho when rho >= beta; (0, 1).
   Scalar beta = Scalar(0.99);
   AlphaPolicy alpha_policy = AlphaPolicy::Cached;
-  /// Cached policy: grid alpha_k = alpha_grid_ratio^k, (0, 1).
-  Scalar alpha_grid_ratio = Scalar(0.99);
+  /// Cached policy: 1 - alpha_k = (1 - beta) alpha_grid_growth^k, > 1 (the
+  /// applied discount horizon is within this factor of the exact one).
+  Scalar alpha_grid_growth = Scalar(1.1);
   /// Cached policy: smallest grid point (grid covers rho <= beta / alpha_min).
   Scalar alpha_min = Scalar(0.8);
   /// Use Gelfand's bound ||A_z^k||_inf^(1/k) (>= rho) instead of rho, Eq. (3.68).
@@ -360,8 +368,8 @@ class ArLqrInfinite final : public AdaptiveController<Scalar> {
     require_positive_definite("R", R);
     if (!(opt_.beta > Scalar(0) && opt_.beta < Scalar(1)))
       throw InvalidArgument("options.beta", "must be in (0, 1)");
-    if (!(opt_.alpha_grid_ratio > Scalar(0) && opt_.alpha_grid_ratio < Scalar(1)))
-      throw InvalidArgument("options.alpha_grid_ratio", "must be in (0, 1)");
+    if (!(opt_.alpha_grid_growth > Scalar(1) && std::isfinite(static_cast<double>(opt_.alpha_grid_growth))))
+      throw InvalidArgument("options.alpha_grid_growth", "must be finite and > 1");
     if (!(opt_.alpha_min > Scalar(0) && opt_.alpha_min <= Scalar(1)))
       throw InvalidArgument("options.alpha_min", "must be in (0, 1]");
     if (opt_.gelfand_power < 1) throw InvalidArgument("options.gelfand_power", "must be >= 1");
@@ -381,10 +389,15 @@ class ArLqrInfinite final : public AdaptiveController<Scalar> {
     // Alpha entries: the plant LQR (alpha = 1) and, Cached, the grid.
     std::vector<Scalar> alphas{Scalar(1)};
     if (opt_.alpha_policy == AlphaPolicy::Cached) {
-      Scalar a = opt_.alpha_grid_ratio;
-      while (a >= opt_.alpha_min) {
-        alphas.push_back(a);
-        a *= opt_.alpha_grid_ratio;
+      Scalar gap = Scalar(1) - opt_.beta;  // 1 - alpha_k, from (1 - beta) r^-k0 ~ (1 - beta) / 10
+      grid_k0_ = 0;
+      while (gap > (Scalar(1) - opt_.beta) / Scalar(10) && grid_k0_ < 1000) {
+        gap /= opt_.alpha_grid_growth;
+        ++grid_k0_;
+      }
+      while (Scalar(1) - gap >= opt_.alpha_min) {
+        alphas.push_back(Scalar(1) - gap);
+        gap *= opt_.alpha_grid_growth;
       }
     }
     grid_size_ = static_cast<Eigen::Index>(alphas.size());
@@ -485,10 +498,13 @@ class ArLqrInfinite final : public AdaptiveController<Scalar> {
       k = 1;
       return true;
     }
-    const Scalar q = opt_.alpha_grid_ratio;
-    Scalar kk = ceil(log(alpha) / log(q));
-    if (!(kk >= Scalar(0))) kk = Scalar(0);
-    if (!(kk < Scalar(grid_size_))) return false;
+    // Grid entry k >= 1 is alpha = 1 - (1 - beta) r^(k - 1 - k0); the first one
+    // below or at alpha: k - 1 - k0 = ceil(log((1 - alpha) / (1 - beta)) / log r).
+    const Scalar r = opt_.alpha_grid_growth;
+    Scalar kk = Scalar(1 + grid_k0_) + ceil(log((Scalar(1) - alpha) / (Scalar(1) - opt_.beta)) / log(r));
+    if (!(kk >= Scalar(1))) kk = Scalar(1);
+    if (!(kk < Scalar(grid_size_))) kk = Scalar(grid_size_ - 1);
+    if (grid_size_ < 2) return false;
     Eigen::Index ki = static_cast<Eigen::Index>(kk);
     while (ki < grid_size_ && entries_[static_cast<std::size_t>(ki)].alpha > alpha) ++ki;  // rounding guard
     if (ki >= grid_size_) return false;
@@ -694,6 +710,7 @@ class ArLqrInfinite final : public AdaptiveController<Scalar> {
   std::vector<identify::SlidingArOptions<Scalar>> chan_opts_;
   std::vector<Eigen::Index> nmax_;
   Eigen::Index nz_max_ = 0, nz_ = 0, grid_size_ = 1;
+  int grid_k0_ = 0;  // Cached grid: index offset of alpha = beta (see select_alpha)
   Matrix Q_, R_;
   std::vector<Entry> entries_;
   int kx_src_ = 0;  ///< entry whose K_x the current law uses; -1: naive_Kx_
