@@ -16,3 +16,8 @@ if(ADASTAB_CONTROLLER_BENCH_SOURCES)
   target_link_libraries(adastab_bench PRIVATE adastab::adastab benchmark::benchmark_main)
   target_include_directories(adastab_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 endif()
+
+# The building study's benchmark reads data/ (benchmark20/, earthquakes/).
+if(TARGET bench_building20)
+  target_compile_definitions(bench_building20 PRIVATE ADASTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
