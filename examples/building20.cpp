@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
                  "not stated in the thesis), in (0, 1)")
       ->capture_default_str();
   app.add_option("--alpha-policy", s.alpha_policy,
-                 "cached (alpha rounded down onto the grid 0.99^k, allocation-free) or exact (alpha = beta / rho, "
+                 "cached (alpha rounded down onto the library's precomputed grid, 1 - alpha within 10 % of the exact one, allocation-free) or exact (alpha = beta / rho, "
                  "DARE re-solved when alpha changes)")
       ->capture_default_str();
   app.add_option("--horizon", s.horizon, "horizon i_T of ar_lqr_finite in samples (thesis: ~5000 needed; >= 1)")

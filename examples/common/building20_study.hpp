@@ -83,10 +83,7 @@
 #include "adastab/tune/effort_matching.hpp"
 #include "study_output.hpp"
 
-#if __has_include("adastab/control/estimated_state_feedback.hpp")
 #include "adastab/control/estimated_state_feedback.hpp"
-#define ADASTAB_BUILDING20_LIBRARY_ESF 1
-#endif
 
 namespace adastab_examples {
 namespace building {
@@ -134,9 +131,13 @@ struct Settings {
   int S_min = 50;
   int n_max = 9;            ///< highest AR order
   /// Target of the alpha shift (Algorithm 3.4 step 7: alpha = beta / rho(A_z)
-  /// when rho >= beta, beta < 1). The thesis gives no value; 0.99.
-  double beta = 0.99;
-  /// How alpha is realised: "cached" (rounded down onto the grid 0.99^k,
+  /// when rho >= beta, beta < 1). The thesis gives no value. 0.999: a
+  /// periodic disturbance (rho = 1) then gets a discount horizon of ~500
+  /// samples (5 s); with 0.99 (50 samples) the sine's J_x is 9.4x higher and
+  /// LQG wins (docs/reproduction_building20.md, "beta"); the earthquakes
+  /// change by < 0.2 %.
+  double beta = 0.999;
+  /// How alpha is realised: "cached" (rounded down onto the library's grid, 1 - alpha within 10 %,
   /// allocation-free, the library default) or "exact" (alpha = beta / rho,
   /// the 60-state DARE re-solved whenever alpha changes).
   std::string alpha_policy = "cached";
@@ -223,52 +224,12 @@ struct Settings {
 // estimate of the SM state (Eq. (5.46), one-sample delay).
 // ---------------------------------------------------------------------------
 namespace detail {
-#ifndef ADASTAB_BUILDING20_LIBRARY_ESF
-/// Stand-in used only while the library's control::EstimatedStateFeedback
-/// is not available: the same wiring (filter update with the delayed sample
-/// y(k-1), the applied u(k-1), z(k-1) -> x^(k|k-1), then the inner law).
-class EstimatedStateShim final : public Controller {
- public:
-  EstimatedStateShim(std::unique_ptr<Controller> inner, const adastab::estimate::KalmanModel<double>& model)
-      : Controller(0, inner->input_size(), inner->disturbance_size(), 0),
-        inner_(std::move(inner)),
-        filter_(model, options()) {
-    set_measurement_size(model.C.rows());
-  }
-  const char* name() const noexcept override { return "EstimatedStateFeedback"; }
-  const Controller& inner() const noexcept { return *inner_; }
-
- protected:
-  void compute_control(const Input& in, Eigen::Ref<Vec> u) override {
-    const Vec& xh = filter_.update(in.measurement, last_control(), in.disturbance);
-    u = inner_->update(Input(in.time, xh, in.disturbance));
-  }
-  void fallback_control(const Input&, Eigen::Ref<Vec> u) override { u.setZero(); }
-  void do_reset() override {
-    filter_.reset();
-    inner_->reset();
-  }
-
- private:
-  static adastab::estimate::KalmanOptions<double> options() {
-    adastab::estimate::KalmanOptions<double> o;
-    o.delay = adastab::estimate::MeasurementDelay::OneSample;
-    return o;
-  }
-  std::unique_ptr<Controller> inner_;
-  adastab::estimate::SteadyStateKalman<double> filter_;
-};
-#endif
 
 inline std::unique_ptr<Controller> estimated(std::unique_ptr<Controller> inner,
                                              const adastab::estimate::KalmanModel<double>& model) {
-#ifdef ADASTAB_BUILDING20_LIBRARY_ESF
   adastab::control::EstimatedStateFeedbackOptions<double> o;
   o.kalman.delay = adastab::estimate::MeasurementDelay::OneSample;
   return std::make_unique<adastab::control::EstimatedStateFeedback<double>>(std::move(inner), model, o);
-#else
-  return std::make_unique<EstimatedStateShim>(std::move(inner), model);
-#endif
 }
 
 inline double nan() { return std::numeric_limits<double>::quiet_NaN(); }
