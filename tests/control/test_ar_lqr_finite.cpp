@@ -28,6 +28,7 @@ std::atomic<long long> g_eigen_assert_failures{0};
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <complex>
 #include <iostream>
 #include <random>
@@ -223,6 +224,65 @@ TEST(ArLqrFinite, ScalarAr1MatchesIndependentRecursion) {
         x(0) = 0.5 * x(0) + 0.1;
       }
     }
+  }
+}
+
+// options.max_disturbance_growth: an identified AR(1) model z_{k+1} = f z_k
+// with f = 1.02 extrapolates by f^(i_T - 1) = 1.02^299 = 373.6 over i_T = 300.
+// Below that bound the law is the plain LQR (3.29) (oracle: the first gain
+// of the Riccati recursion, scalar_recursion's kx, and zero feedforward);
+// above it the AR-LQR of the independent recursion.
+TEST(ArLqrFinite, UnstableModelBeyondTheGrowthBoundFallsBackToPlainLqr) {
+  const double a = 0.9, b = 1.0, e = 1.0, f = 1.02, q = 1.0, r = 0.2;
+  const int iT = 300;
+  for (double bound : {10.0, 1e3, std::numeric_limits<double>::infinity()}) {
+    SCOPED_TRACE(bound);
+    DiscretePlant<double> p;
+    p.Ad = Mat::Constant(1, 1, a);
+    p.Bd = Mat::Constant(1, 1, b);
+    p.Bzd = Mat::Constant(1, 1, e);
+    Opts o;
+    o.identifier = {id_opts(1, 3, 12)};
+    o.horizon = iT;
+    o.max_disturbance_growth = bound;
+    Ctrl ctl(p, Mat::Constant(1, 1, q), Mat::Constant(1, 1, r), o);
+    double kx, kz;
+    scalar_recursion(a, b, e, f, q, r, iT, kx, kz);
+    const bool limited = std::pow(f, iT - 1) > bound;
+    Vec x(1), zz(1);
+    x << 0.3;
+    double z = 1.0;
+    for (int k = 0; k < 6; ++k) {
+      zz << z;
+      const Vec u = ctl.update({0.1 * k, x, zz});
+      const auto& d = ctl.diagnostics();
+      if (k >= 2) {
+        EXPECT_NEAR(d.spectral_radius, f, 1e-12);
+        if (limited) {
+          EXPECT_TRUE(d.fallback_active);
+          EXPECT_EQ(d.fallback_reason, FallbackReason::NoDisturbanceModel);
+          EXPECT_NEAR(u(0), -ctl.plant_gain()(0, 0) * x(0), 1e-12);
+          EXPECT_NEAR(ctl.plant_gain()(0, 0), kx, 1e-11 * std::max(1.0, std::abs(kx)));
+        } else {
+          ASSERT_FALSE(d.fallback_active) << d.phase;
+          EXPECT_NEAR(u(0), -kx * x(0) - kz * z, 1e-10 * (1 + std::abs(kx * x(0)) + std::abs(kz * z)));
+        }
+      }
+      z *= f;
+      x(0) = 0.5 * x(0) + 0.1;
+    }
+  }
+  Opts bad;
+  bad.max_disturbance_growth = 1.0;
+  DiscretePlant<double> p;
+  p.Ad = Mat::Constant(1, 1, a);
+  p.Bd = Mat::Constant(1, 1, b);
+  p.Bzd = Mat::Constant(1, 1, e);
+  try {
+    Ctrl ctl(p, Mat::Constant(1, 1, q), Mat::Constant(1, 1, r), bad);
+    FAIL() << "no exception";
+  } catch (const adastab::InvalidArgument& ex) {
+    EXPECT_NE(std::string(ex.what()).find("options.max_disturbance_growth"), std::string::npos) << ex.what();
   }
 }
 

@@ -44,6 +44,18 @@
 // to the current samples) or the plain LQR when there is none yet
 // (SolverFailed). Exceptions never leave update().
 //
+// Unstable identified models (options.max_disturbance_growth): the
+// feedforward of Eq. (3.28) sums the predicted disturbance A_z^j x_z over
+// the whole horizon, so an identified model with rho(A_z) > 1 (typical of
+// the first half second of an earthquake) is extrapolated by up to
+// rho^(i_T - 1): 1.01^4999 = 4e21 for the building of Sec. 5.2, which drives
+// the structure to 1e17 m within one sample (measured). The thesis gives no
+// rule. With rho(A_z)^(i_T - 1) > max_disturbance_growth the update applies
+// the plain LQR of Eq. (3.29) instead (no feedforward from a model that
+// cannot be trusted over the horizon), reported as NoDisturbanceModel with
+// phase "identified model too unstable for the horizon: plain LQR (3.29)".
+// Default +inf: the literal Algorithm 3.3.
+//
 // Constructor preconditions (argument names): plant.Ad/Bd/Bzd (sizes,
 // finite), Q (n x n, symmetric PSD), R (m x m, SPD), options.horizon >= 1
 // (i_T), options.identifier (as in ar_lqr_infinite.hpp), h > 0 for the
@@ -53,6 +65,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "adastab/control/adaptive_controller.hpp"
@@ -71,6 +84,10 @@ struct ArLqrFiniteOptions {
   std::vector<identify::SlidingArOptions<Scalar>> identifier;
   /// Receding horizon i_T (>= 1) of Eqs. (3.25)-(3.28).
   int horizon = 300;
+  /// Largest admissible extrapolation rho(A_z)^(i_T - 1) of the identified
+  /// disturbance model over the horizon (> 1; +inf: never limited, the
+  /// literal Algorithm 3.3); above it the plain LQR (3.29) is applied.
+  Scalar max_disturbance_growth = std::numeric_limits<Scalar>::infinity();
   ArLqrPath path = ArLqrPath::Structured;
 };
 
@@ -133,6 +150,17 @@ class ArLqrFinite final : public AdaptiveController<Scalar> {
         off += mdl.order();
       }
       d.spectral_radius = ident_.spectral_radius();
+      if (std::isfinite(static_cast<double>(opt_.max_disturbance_growth)) && opt_.horizon > 1) {
+        using std::log;
+        const Scalar rho = d.spectral_radius;
+        // rho^(i_T - 1) > bound, in logarithms (no overflow).
+        if (!(rho <= Scalar(1)) &&
+            !(Scalar(opt_.horizon - 1) * log(rho) <= log(opt_.max_disturbance_growth))) {
+          apply_plant(in, u, FallbackReason::NoDisturbanceModel,
+                      "identified model too unstable for the horizon: plain LQR (3.29)");
+          return;
+        }
+      }
       bool ok;
       if (opt_.path == ArLqrPath::Naive)
         ok = naive_gain();
@@ -196,6 +224,8 @@ class ArLqrFinite final : public AdaptiveController<Scalar> {
     require_positive_semidefinite("Q", Q);
     require_positive_definite("R", R);
     if (opt_.horizon < 1) throw InvalidArgument("options.horizon", "(i_T) must be >= 1");
+    if (!(opt_.max_disturbance_growth > Scalar(1)))
+      throw InvalidArgument("options.max_disturbance_growth", "must be > 1 (+inf: no limit)");
     Q_ = (Q + Q.transpose()) / Scalar(2);
     R_ = (R + R.transpose()) / Scalar(2);
     chan_opts_ = detail::channel_options<Scalar>(opt_.identifier, nd, true);
