@@ -54,6 +54,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--horizon", s.horizon, "horizon i_T of ar_lqr_finite in samples (thesis: ~5000 needed; >= 1)")
       ->capture_default_str();
+  app.add_option("--max-growth", s.max_growth,
+                 "ar_lqr_finite: plain LQR while the identified disturbance model would grow by more than this over "
+                 "the horizon, rho(A_z)^(i_T - 1) (0: no limit, the literal Algorithm 3.3)")
+      ->capture_default_str();
   app.add_option("--R", s.r, "R = r I of the adaptive controllers (thesis 5e6, Eq. (5.50))")->capture_default_str();
   app.add_option("--sm", s.sm,
                  "simplified model the controllers use: identified (from the RM, Appendix A) or wasilewski (the "

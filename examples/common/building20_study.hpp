@@ -142,6 +142,10 @@ struct Settings {
   /// the 60-state DARE re-solved whenever alpha changes).
   std::string alpha_policy = "cached";
   int horizon = 5000;       ///< i_T of ar_lqr_finite (thesis: ~5000 needed)
+  /// ar_lqr_finite: plain LQR (3.29) while the identified model would grow by
+  /// more than this over the horizon, rho(A_z)^(i_T - 1) (0: no limit, the
+  /// literal Algorithm 3.3, which diverges under the earthquakes).
+  double max_growth = 1e3;
   double r = 5e6;           ///< R = r I of the adaptive controllers (5.50)
   std::string sm = "identified";  ///< identified | wasilewski
   double duration = 0;      ///< 0 = the thesis' T_f per scenario
@@ -175,6 +179,8 @@ struct Settings {
     if (alpha_policy != "cached" && alpha_policy != "exact")
       throw UsageError("--alpha-policy must be cached or exact (got '" + alpha_policy + "')");
     if (horizon < 1) throw UsageError("--horizon must be >= 1 (got " + std::to_string(horizon) + ")");
+    if (!(max_growth == 0 || (std::isfinite(max_growth) && max_growth > 1)))
+      throw UsageError("--max-growth must be 0 (no limit) or > 1 (got " + fmt(max_growth) + ")");
     if (!(std::isfinite(r) && r > 0)) throw UsageError("--R must be finite and > 0 (got " + fmt(r) + ")");
     if (sm != "identified" && sm != "wasilewski")
       throw UsageError("--sm must be 'identified' or 'wasilewski' (got '" + sm + "')");
@@ -207,7 +213,7 @@ struct Settings {
   nlohmann::json to_json() const {
     return {{"h", h},         {"S", S},
             {"S_min", S_min}, {"n_max", n_max},
-            {"beta", beta},   {"alpha_policy", alpha_policy}, {"i_T", horizon},
+            {"beta", beta},   {"alpha_policy", alpha_policy}, {"i_T", horizon}, {"max_growth", max_growth},
             {"R", r},         {"sm", sm},
             {"duration", duration}, {"record", record},
             {"noise", noise}, {"ground_noise", ground_noise},
@@ -332,6 +338,7 @@ inline std::unique_ptr<Controller> make_controller(const std::string& name, cons
     adastab::control::ArLqrFiniteOptions<double> o;
     o.identifier = {s.identifier()};
     o.horizon = s.horizon;
+    if (s.max_growth > 0) o.max_disturbance_growth = s.max_growth;
     return detail::estimated(
         std::make_unique<adastab::control::ArLqrFinite<double>>(A, B, Bz, s.h, Q, sm.control_weight(s.r), o),
         b.kalman);
