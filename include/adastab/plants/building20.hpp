@@ -41,10 +41,10 @@
 //      B = [0; 0; (a1/s) I],  Bz = [0; -1; 0],  C = [-M^-1 K, -M^-1 C, 6 s M^-1 Z2],
 //  s = force_unit: the actuator-force states are in MN by default (s = 1e6 N).
 //  Why not the thesis' N: with f_a in N the model is badly scaled (entries of
-//  A from 1 to a1 = 5.8e9; ||Ad||_F = 2.0e7 at h = 0.01 s) and the library's
-//  PBH tests (linalg/checks.hpp, margin tol ||A||_F), run by the Kalman filter
-//  and the Riccati solvers, take every mode with |lambda| >= 0.69 for
-//  marginal and reject (Ad, C) as not detectable; in MN (or kN) they pass.
+//  A from 1 to a1 = 5.8e9; ||Ad||_F = 2.0e7 at h = 0.01 s). zoh and the PBH
+//  tests balance the state (linalg/balance.hpp), so the Kalman filter now
+//  builds in N too, but a well-scaled state is the better-conditioned one for
+//  every other solver.
 //  force_unit = 1 gives the thesis' layout exactly; the dynamics are the
 //  same in any unit (a diagonal similarity).
 //  Building20Model::linear_plant() is the simulate::LinearPlant (exact ZOH of
