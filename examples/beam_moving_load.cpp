@@ -22,6 +22,7 @@
 #include <string>
 
 #include "common/beam_study.hpp"
+#include "common/study_main.hpp"
 
 namespace {
 std::vector<double> parse_list(const std::string& text, const char* opt) {
@@ -99,16 +100,9 @@ int main(int argc, char** argv) {
   app.add_flag("--full", full, "slower, tighter yardstick: open-loop grid 0.05 s, 2 load samples per interval, "
                                "3000 evaluations");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "beam_moving_load: " << e.what() << "\n(run with --help for the options)\n";
-    return 2;
-  }
+  if (const int status = parse_study_options(app, argc, argv, "beam_moving_load"); status >= 0) return status;
 
-  try {
+  return run_study("beam_moving_load", [&]() -> int {
     if (quick && full) throw UsageError("--quick and --full exclude each other");
     if (quick) {
       if (app.count("--scenario") == 0) scenario = "constant_speed";
@@ -204,14 +198,5 @@ int main(int argc, char** argv) {
       std::cout << "JSON summary: " << json_path << "\n";
     }
     return 0;
-  } catch (const UsageError& e) {
-    std::cerr << "beam_moving_load: " << e.what() << "\n";
-    return 2;
-  } catch (const adastab::InvalidArgument& e) {
-    std::cerr << "beam_moving_load: invalid parameter: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "beam_moving_load: error: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

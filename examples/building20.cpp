@@ -22,6 +22,7 @@
 #include <string>
 
 #include "common/building20_study.hpp"
+#include "common/study_main.hpp"
 
 int main(int argc, char** argv) {
   using namespace adastab_examples;
@@ -89,16 +90,9 @@ int main(int argc, char** argv) {
                "--scenario/--controller are given), i_T = 500, SM-only effort match, H-inf gamma tolerance 1e-2");
   app.add_flag("--no-progress", no_progress, "no progress line on stderr (it is shown only on a terminal anyway)");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "building20: " << e.what() << "\n(run with --help for the options)\n";
-    return 2;
-  }
+  if (const int status = parse_study_options(app, argc, argv, "building20"); status >= 0) return status;
 
-  try {
+  return run_study("building20", [&]() -> int {
     if (quick) {
       if (s.duration == 0) s.duration = 5;
       if (app.count("--scenario") == 0) scenario = "el_centro";
@@ -166,14 +160,5 @@ int main(int argc, char** argv) {
       std::cout << "JSON summary: " << json_path << "\n";
     }
     return 0;
-  } catch (const UsageError& e) {
-    std::cerr << "building20: " << e.what() << "\n";
-    return 2;
-  } catch (const adastab::InvalidArgument& e) {
-    std::cerr << "building20: invalid input: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "building20: error: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

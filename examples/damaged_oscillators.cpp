@@ -18,6 +18,7 @@
 #include <string>
 
 #include "common/oscillators_study.hpp"
+#include "common/study_main.hpp"
 
 int main(int argc, char** argv) {
   using namespace adastab_examples;
@@ -56,16 +57,9 @@ int main(int argc, char** argv) {
   app.add_option("--csv-stride", s.csv_stride, "write every k-th sample to the CSV files")->capture_default_str();
   app.add_flag("--quick", quick, "short run for ctest: Ts = 15 s, T_end = 30 s, 20 substeps");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "damaged_oscillators: " << e.what() << "\n(run with --help for the options)\n";
-    return 2;
-  }
+  if (const int status = parse_study_options(app, argc, argv, "damaged_oscillators"); status >= 0) return status;
 
-  try {
+  return run_study("damaged_oscillators", [&]() -> int {
     if (quick) {
       s.Ts = 15;
       s.T_end = 30;
@@ -112,14 +106,5 @@ int main(int argc, char** argv) {
       std::cout << "JSON summary: " << json_path << "\n";
     }
     return 0;
-  } catch (const UsageError& e) {
-    std::cerr << "damaged_oscillators: " << e.what() << "\n";
-    return 2;
-  } catch (const adastab::InvalidArgument& e) {
-    std::cerr << "damaged_oscillators: invalid parameter: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "damaged_oscillators: error: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }

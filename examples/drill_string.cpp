@@ -22,6 +22,7 @@
 #include <string>
 
 #include "common/drill_string_study.hpp"
+#include "common/study_main.hpp"
 
 int main(int argc, char** argv) {
   using namespace adastab_examples;
@@ -88,16 +89,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_flag("--no-progress", no_progress, "no progress line on stderr (it is shown only on a terminal anyway)");
 
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "drill_string: " << e.what() << "\n(run with --help for the options)\n";
-    return 2;
-  }
+  if (const int status = parse_study_options(app, argc, argv, "drill_string"); status >= 0) return status;
 
-  try {
+  return run_study("drill_string", [&]() -> int {
     if (quick) {
       if (s.duration == 0) s.duration = 3;
       s.sweep_points = 3;
@@ -165,14 +159,5 @@ int main(int argc, char** argv) {
       std::cout << "JSON summary: " << json_path << "\n";
     }
     return 0;
-  } catch (const UsageError& e) {
-    std::cerr << "drill_string: " << e.what() << "\n";
-    return 2;
-  } catch (const adastab::InvalidArgument& e) {
-    std::cerr << "drill_string: invalid parameter: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "drill_string: error: " << e.what() << "\n";
-    return 1;
-  }
+  });
 }
