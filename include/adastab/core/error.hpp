@@ -21,9 +21,10 @@ namespace adastab {
 /// weight, non-stabilisable pair, ... The message names the argument.
 class InvalidArgument : public std::invalid_argument {
  public:
-  InvalidArgument(std::string argument, const std::string& condition)
-      : std::invalid_argument("adastab: argument '" + argument + "' " + condition),
-        argument_(std::move(argument)) {}
+  InvalidArgument(std::string argument, const std::string& condition);
+  ~InvalidArgument() override;
+  InvalidArgument(const InvalidArgument&) = default;
+  InvalidArgument& operator=(const InvalidArgument&) = default;
   /// Name of the offending argument as spelled in the function's signature.
   const std::string& argument() const noexcept { return argument_; }
 
@@ -35,6 +36,9 @@ class InvalidArgument : public std::invalid_argument {
 class DimensionError : public InvalidArgument {
  public:
   using InvalidArgument::InvalidArgument;
+  DimensionError(const DimensionError&) = default;
+  DimensionError& operator=(const DimensionError&) = default;
+  ~DimensionError() override;
 };
 
 /// A system-theoretic precondition fails: (A, B) not stabilisable, (A, C) not
@@ -42,18 +46,19 @@ class DimensionError : public InvalidArgument {
 class NotWellPosedError : public InvalidArgument {
  public:
   using InvalidArgument::InvalidArgument;
+  NotWellPosedError(const NotWellPosedError&) = default;
+  NotWellPosedError& operator=(const NotWellPosedError&) = default;
+  ~NotWellPosedError() override;
 };
 
 /// A numerical method failed: no convergence within its iteration cap, a
 /// residual above tolerance, or a result that is not stabilising.
 class NumericalError : public std::runtime_error {
  public:
-  NumericalError(const std::string& what, double residual = -1.0, int iterations = -1)
-      : std::runtime_error("adastab: " + what +
-                           (residual >= 0.0 ? " (relative residual " + std::to_string(residual) + ")"
-                                            : std::string())),
-        residual_(residual),
-        iterations_(iterations) {}
+  NumericalError(const std::string& what, double residual = -1.0, int iterations = -1);
+  NumericalError(const NumericalError&) = default;
+  NumericalError& operator=(const NumericalError&) = default;
+  ~NumericalError() override;
   /// Achieved relative residual, or -1 when not applicable.
   double residual() const noexcept { return residual_; }
   /// Iterations performed, or -1 when not applicable.

@@ -1,0 +1,27 @@
+// The exception types' out-of-line members: one home for their vtables and
+// type_info, so that a throw in the library is caught by type in a consumer
+// (shared builds included).
+#include "adastab/core/error.hpp"
+
+#include <utility>
+
+namespace adastab {
+
+InvalidArgument::InvalidArgument(std::string argument, const std::string& condition)
+    : std::invalid_argument("adastab: argument '" + argument + "' " + condition),
+      argument_(std::move(argument)) {}
+
+InvalidArgument::~InvalidArgument() = default;
+DimensionError::~DimensionError() = default;
+NotWellPosedError::~NotWellPosedError() = default;
+
+NumericalError::NumericalError(const std::string& what, double residual, int iterations)
+    : std::runtime_error("adastab: " + what +
+                         (residual >= 0.0 ? " (relative residual " + std::to_string(residual) + ")"
+                                          : std::string())),
+      residual_(residual),
+      iterations_(iterations) {}
+
+NumericalError::~NumericalError() = default;
+
+}  // namespace adastab
