@@ -46,10 +46,14 @@ install(FILES ${PROJECT_BINARY_DIR}/adastabConfig.cmake
 
 if(ADASTAB_BUILD_TESTS)
   enable_testing()
-  add_subdirectory(tests)
 endif()
+# The examples come first: the studies library (adastab_studies) they define
+# is linked by tests/examples.
 if(ADASTAB_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(ADASTAB_BUILD_TESTS)
+  add_subdirectory(tests)
 endif()
 if(ADASTAB_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -1,20 +1,46 @@
-# One GoogleTest executable per tests/<component>/test_*.cpp; each is named
-# test_<component>_<file> and its cases are registered with ctest.
+# One GoogleTest executable per component: tests/<component>/test_*.cpp build
+# test_<component>, whose cases are registered with ctest as
+# <Suite>.<Case>. Every executable links the process-wide allocation counter
+# (support/allocation_counter.cpp: the C allocator interposed, so that an
+# allocation inside the compiled library is seen too).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+add_library(adastab_test_support OBJECT support/allocation_counter.cpp)
+target_include_directories(adastab_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(adastab_test_support PUBLIC GTest::gtest)
+
 file(GLOB ADASTAB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
+set(ADASTAB_TEST_COMPONENTS)
 foreach(src IN LISTS ADASTAB_TEST_SOURCES)
   get_filename_component(dir ${src} DIRECTORY)
   get_filename_component(component ${dir} NAME)
-  get_filename_component(stem ${src} NAME_WE)
-  set(exe ${stem})
-  string(REGEX REPLACE "^test_" "test_${component}_" exe ${stem})
-  add_executable(${exe} ${src})
+  list(APPEND ADASTAB_TEST_COMPONENTS ${component})
+  list(APPEND ADASTAB_TEST_SOURCES_${component} ${src})
+endforeach()
+list(REMOVE_DUPLICATES ADASTAB_TEST_COMPONENTS)
+
+foreach(component IN LISTS ADASTAB_TEST_COMPONENTS)
+  set(exe test_${component})
+  add_executable(${exe} ${ADASTAB_TEST_SOURCES_${component}})
+  # The counter's object must be in the executable itself (a definition of
+  # malloc in the executable is what interposes libc's), hence the object
+  # library's sources rather than a plain archive member nobody references.
+  target_sources(${exe} PRIVATE $<TARGET_OBJECTS:adastab_test_support>)
   target_link_libraries(${exe} PRIVATE adastab::adastab GTest::gtest_main)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${exe} PRIVATE ADASTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The studies' tests link the studies library (examples/common).
+if(TARGET test_examples)
+  if(TARGET adastab_studies)
+    target_link_libraries(test_examples PRIVATE adastab_studies)
+  else()
+    target_link_libraries(test_examples PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
+    target_include_directories(test_examples PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+  endif()
+endif()
 
 add_subdirectory(package)

@@ -16,7 +16,7 @@ using Mat = Eigen::MatrixXd;
 using adastab::control::DiscretePlant;
 
 // A random damped mechanical plant, discretised with h.
-DiscretePlant<double> random_plant(Eigen::Index dof, Eigen::Index m, Eigen::Index nd, double h,
+inline DiscretePlant<double> random_plant(Eigen::Index dof, Eigen::Index m, Eigen::Index nd, double h,
                                    std::mt19937& rng) {
   auto sys = adastab::test::mechanical_system<double>(dof, m, rng);
   Mat Bz = Mat::Zero(2 * dof, nd);
@@ -59,7 +59,7 @@ struct ArSignal {
   }
 };
 
-adastab::identify::SlidingArOptions<double> id_opts(Eigen::Index n_max, Eigen::Index smin, Eigen::Index S) {
+inline adastab::identify::SlidingArOptions<double> id_opts(Eigen::Index n_max, Eigen::Index smin, Eigen::Index S) {
   adastab::identify::SlidingArOptions<double> o;
   o.n_max = n_max;
   o.min_samples = smin;
@@ -67,7 +67,7 @@ adastab::identify::SlidingArOptions<double> id_opts(Eigen::Index n_max, Eigen::I
   return o;
 }
 
-double rel(const Mat& a, const Mat& b) {
+inline double rel(const Mat& a, const Mat& b) {
   const double s = std::max(b.norm(), 1e-300);
   return (a - b).norm() / s;
 }

@@ -2,25 +2,9 @@
 // recursion once + Horner per update) vs naive (augmented recursion (3.28)),
 // independent scalar recursions, the plain LQR (3.29), fallbacks,
 // preconditions and the allocation-free update.
-#include <atomic>
-#include <cstring>
 
-// Eigen allocates dense storage with std::malloc, not operator new: with
-// EIGEN_RUNTIME_NO_MALLOC its "heap allocation is forbidden" assertion is
-// redirected to a counter (works with NDEBUG). Every other Eigen assertion is
-// thereby enabled too and counted separately (checked by the last test).
-namespace {
-std::atomic<long long> g_eigen_mallocs{0};
-std::atomic<long long> g_eigen_assert_failures{0};
-}  // namespace
-#define EIGEN_RUNTIME_NO_MALLOC
-#define eigen_assert(x)                                                    \
-  do {                                                                     \
-    if (!(x)) {                                                            \
-      if (std::strstr(#x, "heap allocation") != nullptr) ++g_eigen_mallocs; \
-      else ++g_eigen_assert_failures;                                      \
-    }                                                                      \
-  } while (false)
+// Allocation counting: support/allocation_counter.hpp (every heap allocation of
+// the process, the compiled library included).
 
 #include "adastab/control/ar_lqr_finite.hpp"
 
@@ -317,13 +301,12 @@ TEST(ArLqrFinite, SinusoidalDisturbanceBeatsPlainLqr) {
   EXPECT_LT(Ja, 0.95 * Jl);
 }
 
-TEST(ArLqrFinite, EigenMallocCounterWorks) {
-  const long long e0 = g_eigen_mallocs.load();
-  Eigen::internal::set_is_malloc_allowed(false);
+TEST(ArLqrFinite, AllocationCounterSeesEigenStorage) {
+  ADASTAB_REQUIRE_ALLOCATION_COUNTER();
+  adastab::test::AllocationScope scope;
   Eigen::MatrixXd big(50, 50);
   big.setOnes();
-  Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_GT(g_eigen_mallocs.load() - e0, 0);
+  EXPECT_GT(scope.allocations(), 0);
   EXPECT_EQ(big.sum(), 2500.0);
 }
 
@@ -362,12 +345,9 @@ TEST(ArLqrFinite, UpdateDoesNotAllocate) {
     x1 = x.head(6);
     {
       adastab::test::AllocationScope scope;
-      const long long e0 = g_eigen_mallocs.load();
-      Eigen::internal::set_is_malloc_allowed(false);
       const Vec& u = ctl.update({0.05 * k, x, z});
       const Vec& u1 = c1.update({0.05 * k, x1, z1});
-      Eigen::internal::set_is_malloc_allowed(true);
-      allocations += scope.allocations() + (g_eigen_mallocs.load() - e0);
+      allocations += scope.allocations();
       ASSERT_TRUE(u.allFinite());
       ASSERT_TRUE(u1.allFinite());
     }
@@ -516,7 +496,6 @@ TEST(ArLqrFinite, DocumentationExampleCompilesAndRuns) {
 }
 
 // Runs last (declaration order): no Eigen assertion failed in any test.
-TEST(ArLqrFinite, ZzNoEigenAssertionFailed) { EXPECT_EQ(g_eigen_assert_failures.load(), 0); }
 
 }  // namespace
 

@@ -1,25 +1,9 @@
 // Infinite-horizon AR-LQR with alpha shift (Sec. 3.3, Algorithm 3.4):
 // structured vs naive (augmented DARE of order n + n_z), closed forms, the
 // alpha shift, fallbacks, preconditions and the allocation-free update.
-#include <atomic>
-#include <cstring>
 
-// Eigen allocates dense storage with std::malloc, not operator new: with
-// EIGEN_RUNTIME_NO_MALLOC its "heap allocation is forbidden" assertion is
-// redirected to a counter (works with NDEBUG). Every other Eigen assertion is
-// thereby enabled too and counted separately (checked by the last test).
-namespace {
-std::atomic<long long> g_eigen_mallocs{0};
-std::atomic<long long> g_eigen_assert_failures{0};
-}  // namespace
-#define EIGEN_RUNTIME_NO_MALLOC
-#define eigen_assert(x)                                                    \
-  do {                                                                     \
-    if (!(x)) {                                                            \
-      if (std::strstr(#x, "heap allocation") != nullptr) ++g_eigen_mallocs; \
-      else ++g_eigen_assert_failures;                                      \
-    }                                                                      \
-  } while (false)
+// Allocation counting: support/allocation_counter.hpp (every heap allocation of
+// the process, the compiled library included).
 
 #include "adastab/control/ar_lqr_infinite.hpp"
 
@@ -312,13 +296,12 @@ TEST(ArLqrInfinite, SinusoidalDisturbanceBeatsPlainLqr) {
   EXPECT_LT(Ja, 0.95 * Jl);
 }
 
-TEST(ArLqrInfinite, EigenMallocCounterWorks) {
-  const long long e0 = g_eigen_mallocs.load();
-  Eigen::internal::set_is_malloc_allowed(false);
+TEST(ArLqrInfinite, AllocationCounterSeesEigenStorage) {
+  ADASTAB_REQUIRE_ALLOCATION_COUNTER();
+  adastab::test::AllocationScope scope;
   Eigen::MatrixXd big(50, 50);
   big.setOnes();
-  Eigen::internal::set_is_malloc_allowed(true);
-  EXPECT_GT(g_eigen_mallocs.load() - e0, 0);
+  EXPECT_GT(scope.allocations(), 0);
   EXPECT_EQ(big.sum(), 2500.0);
 }
 
@@ -358,12 +341,9 @@ TEST(ArLqrInfinite, UpdateDoesNotAllocate) {
     x = adastab::test::random_gaussian<double>(10, 1, rng);
     {
       adastab::test::AllocationScope scope;
-      const long long e0 = g_eigen_mallocs.load();
-      Eigen::internal::set_is_malloc_allowed(false);
       const Vec& u = ctl.update({0.05 * k, x, z});
       const Vec& ug = ctg.update({0.05 * k, x, z});
-      Eigen::internal::set_is_malloc_allowed(true);
-      allocations += scope.allocations() + (g_eigen_mallocs.load() - e0);
+      allocations += scope.allocations();
       ASSERT_TRUE(u.allFinite());
       ASSERT_TRUE(ug.allFinite());
     }
@@ -402,11 +382,8 @@ TEST(ArLqrInfinite, ExactPolicyIsAllocationFreeForStableModels) {
     z << sig.next(rng);
     x = adastab::test::random_gaussian<double>(6, 1, rng);
     adastab::test::AllocationScope scope;
-    const long long e0 = g_eigen_mallocs.load();
-    Eigen::internal::set_is_malloc_allowed(false);
     ctl.update({0.05 * k, x, z});
-    Eigen::internal::set_is_malloc_allowed(true);
-    allocations += scope.allocations() + (g_eigen_mallocs.load() - e0);
+    allocations += scope.allocations();
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(ctl.update_solves(), 0);

@@ -1,6 +1,6 @@
 # Install this build into a staging prefix, then configure, build and run an
 # outside consumer project against it with find_package(adastab CONFIG).
-# Four tests, ordered by fixtures, so a failure says which step broke.
+# Tests ordered by fixtures, so a failure says which step broke.
 set(stage ${CMAKE_CURRENT_BINARY_DIR}/stage)
 set(consumer_build ${CMAKE_CURRENT_BINARY_DIR}/consumer-build)
 
@@ -26,6 +26,12 @@ add_test(NAME package.consumer_build COMMAND ${CMAKE_COMMAND} --build ${consumer
 set_tests_properties(package.consumer_build PROPERTIES
   FIXTURES_REQUIRED consumer_configured FIXTURES_SETUP consumer_built)
 
+# One consumer per component (consumer/CMakeLists.txt), each run here.
+foreach(c IN ITEMS core sparse optimize simulation)
+  add_test(NAME package.consumer_${c}_run COMMAND ${consumer_build}/consumer_${c})
+  set_tests_properties(package.consumer_${c}_run PROPERTIES
+    FIXTURES_REQUIRED consumer_built PASS_REGULAR_EXPRESSION "consumer_${c}: ok")
+endforeach()
 add_test(NAME package.consumer_run COMMAND ${consumer_build}/consumer)
 set_tests_properties(package.consumer_run PROPERTIES
   FIXTURES_REQUIRED consumer_built PASS_REGULAR_EXPRESSION "consumer: ok")

@@ -1,0 +1,16 @@
+# Fails if the dependency list DEPS of the core consumer names a header of
+# SuiteSparse, NLopt or SUNDIALS; prints the include directories it was given.
+file(READ "${DEPS}" deps)
+string(REGEX REPLACE "[\\\n ]+" ";" deps "${deps}")
+set(bad)
+foreach(h IN LISTS deps)
+  if(h MATCHES "(cholmod|umfpack|suitesparse|SuiteSparse|nlopt|sundials|cvode|nvector|sunmatrix|sunlinsol)")
+    list(APPEND bad ${h})
+  endif()
+endforeach()
+list(LENGTH deps n)
+message(STATUS "core consumer: include directories: ${INCLUDES}")
+if(bad)
+  message(FATAL_ERROR "core consumer reaches third-party headers: ${bad}")
+endif()
+message(STATUS "core consumer: ${n} headers reached, none of SuiteSparse, NLopt or SUNDIALS")
