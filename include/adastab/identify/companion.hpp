@@ -22,12 +22,7 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <cmath>
-#include <complex>
-#include <limits>
 #include <vector>
-
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "adastab/core/checks.hpp"
 #include "adastab/core/error.hpp"
@@ -35,31 +30,52 @@
 namespace adastab {
 namespace identify {
 
+namespace detail {
+
+template <typename Scalar>
+using ArVector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+template <typename Scalar>
+using ArMatrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+
+/// A vector argument as a vector expression for Eigen::Ref<const ArVector>:
+/// itself when it is a vector at compile time (bound without a copy, row
+/// vectors included), else its column-major reshaping (as the bodies always
+/// read it).
+template <typename Derived>
+decltype(auto) as_vector(const Eigen::MatrixBase<Derived>& v) {
+  if constexpr (Derived::IsVectorAtCompileTime) {
+    return v.derived();
+  } else {
+    return v.reshaped();
+  }
+}
+
+/// The implementations behind the public templates below, on the Scalar type
+/// (identify/companion_impl.hpp; the double instantiations are compiled once,
+/// in src/identify/companion.cpp). Same preconditions and results.
+template <typename Scalar>
+ArMatrix<Scalar> companion_matrix(const Eigen::Ref<const ArVector<Scalar>>& theta);
+template <typename Scalar>
+ArVector<Scalar> companion_state(const Eigen::Ref<const ArVector<Scalar>>& z, Eigen::Index n);
+template <typename Scalar>
+Scalar ar_spectral_radius(const Eigen::Ref<const ArVector<Scalar>>& theta);
+template <typename Scalar>
+ArMatrix<Scalar> continuous_generator(const Eigen::Ref<const ArMatrix<Scalar>>& A, Scalar h);
+
+}  // namespace detail
+
 /// Companion matrix A_z of Eq. (3.18) (n = theta.size() >= 1).
 /// @throws DimensionError if theta is empty; InvalidArgument if not finite.
 template <typename Derived>
 Eigen::Matrix<typename Derived::Scalar, Eigen::Dynamic, Eigen::Dynamic> companion_matrix(
     const Eigen::MatrixBase<Derived>& theta) {
-  using Scalar = typename Derived::Scalar;
-  if (theta.size() < 1) throw DimensionError("theta", "must not be empty");
-  require_finite("theta", theta);
-  const Eigen::Index n = theta.size();
-  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> A =
-      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(n, n);
-  A.row(0) = theta.reshaped().transpose();
-  if (n > 1) A.bottomLeftCorner(n - 1, n - 1).setIdentity();
-  return A;
+  return detail::companion_matrix<typename Derived::Scalar>(detail::as_vector(theta));
 }
 
 /// Output row C_z = e_1' of Eq. (3.18).
 /// @throws InvalidArgument if n < 1.
 template <typename Scalar>
-Eigen::Matrix<Scalar, 1, Eigen::Dynamic> companion_output(Eigen::Index n) {
-  if (n < 1) throw InvalidArgument("n", "must be >= 1");
-  Eigen::Matrix<Scalar, 1, Eigen::Dynamic> C = Eigen::Matrix<Scalar, 1, Eigen::Dynamic>::Zero(n);
-  C(0) = Scalar(1);
-  return C;
-}
+Eigen::Matrix<Scalar, 1, Eigen::Dynamic> companion_output(Eigen::Index n);
 
 /// Initial state x_z0 of Eq. (3.18) from a window `z` stored oldest first:
 /// [z_last, z_last-1, ..., z_last-n+1] (newest first).
@@ -67,10 +83,7 @@ Eigen::Matrix<Scalar, 1, Eigen::Dynamic> companion_output(Eigen::Index n) {
 template <typename Derived>
 Eigen::Matrix<typename Derived::Scalar, Eigen::Dynamic, 1> companion_state(
     const Eigen::MatrixBase<Derived>& z, Eigen::Index n) {
-  if (n < 1) throw InvalidArgument("n", "must be >= 1");
-  if (z.size() < n) throw InvalidArgument("z", "must have at least n samples");
-  const auto v = z.reshaped();
-  return v.tail(n).reverse();
+  return detail::companion_state<typename Derived::Scalar>(detail::as_vector(z), n);
 }
 
 /// Spectral radius of an upper Hessenberg companion matrix without
@@ -80,55 +93,22 @@ class CompanionSpectralRadius {
  public:
   using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
 
-  explicit CompanionSpectralRadius(Eigen::Index n_max) {
-    if (n_max < 1) throw InvalidArgument("n_max", "must be >= 1");
-    for (Eigen::Index n = 1; n <= n_max; ++n) {
-      schur_.emplace_back(n);
-      companion_.push_back(Matrix::Zero(n, n));
-      if (n > 1) companion_.back().bottomLeftCorner(n - 1, n - 1).setIdentity();
-    }
-  }
+  explicit CompanionSpectralRadius(Eigen::Index n_max);
 
   Eigen::Index max_order() const { return static_cast<Eigen::Index>(schur_.size()); }
 
   /// rho(A_z(theta)), theta.size() in [1, max_order()]. `exact` is set false
   /// when the QR iteration did not converge; the value is then the upper
   /// bound ||A_z||_inf = max(1, sum |theta_i|) (never NaN for finite theta).
+  /// (A contiguous vector, e.g. a head() of a VectorX, is bound without a copy.)
   template <typename Derived>
   Scalar operator()(const Eigen::MatrixBase<Derived>& theta, bool* exact = nullptr) {
-    using std::abs;
-    using std::sqrt;
-    const Eigen::Index n = theta.size();
-    if (n < 1 || n > max_order()) throw DimensionError("theta", "size must be in [1, n_max]");
-    if (exact) *exact = true;
-    if (n == 1) return abs(theta(0));
-    Matrix& A = companion_[static_cast<std::size_t>(n - 1)];
-    A.row(0) = theta.reshaped().transpose();
-    auto& rs = schur_[static_cast<std::size_t>(n - 1)];
-    rs.computeFromHessenberg(A, A, false);
-    if (rs.info() != Eigen::Success) {
-      if (exact) *exact = false;
-      return std::max(Scalar(1), theta.cwiseAbs().sum());
-    }
-    const Matrix& T = rs.matrixT();
-    Scalar rho(0);
-    for (Eigen::Index i = 0; i < n;) {
-      if (i == n - 1 || T(i + 1, i) == Scalar(0)) {
-        rho = std::max(rho, abs(T(i, i)));
-        ++i;
-      } else {
-        // Same 2x2 block formula as Eigen::EigenSolver (complex pair).
-        const Scalar p = Scalar(0.5) * (T(i, i) - T(i + 1, i + 1));
-        const Scalar z = sqrt(abs(p * p + T(i + 1, i) * T(i, i + 1)));
-        const Scalar re = T(i + 1, i + 1) + p;
-        rho = std::max(rho, std::hypot(re, z));
-        i += 2;
-      }
-    }
-    return rho;
+    return radius(detail::as_vector(theta), exact);
   }
 
  private:
+  Scalar radius(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>>& theta, bool* exact);
+
   std::vector<Eigen::RealSchur<Matrix>> schur_;
   std::vector<Matrix> companion_;
 };
@@ -138,11 +118,7 @@ class CompanionSpectralRadius {
 /// @throws DimensionError if theta is empty; InvalidArgument if not finite.
 template <typename Derived>
 typename Derived::Scalar ar_spectral_radius(const Eigen::MatrixBase<Derived>& theta) {
-  using Scalar = typename Derived::Scalar;
-  if (theta.size() < 1) throw DimensionError("theta", "must not be empty");
-  require_finite("theta", theta);
-  CompanionSpectralRadius<Scalar> sr(theta.size());
-  return sr(theta);
+  return detail::ar_spectral_radius<typename Derived::Scalar>(detail::as_vector(theta));
 }
 
 /// Continuous generator F with expm(F h) = A (principal matrix logarithm
@@ -155,32 +131,23 @@ typename Derived::Scalar ar_spectral_radius(const Eigen::MatrixBase<Derived>& th
 template <typename Derived>
 Eigen::Matrix<typename Derived::Scalar, Eigen::Dynamic, Eigen::Dynamic> continuous_generator(
     const Eigen::MatrixBase<Derived>& A, typename Derived::Scalar h) {
-  using Scalar = typename Derived::Scalar;
-  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-  using std::abs;
-  require_square("A", A);
-  require_finite("A", A);
-  require_positive("h", h);
-  const Matrix Ad = A;
-  Eigen::EigenSolver<Matrix> es(Ad, false);
-  if (es.info() != Eigen::Success)
-    throw NumericalError("continuous_generator: eigenvalues of A did not converge");
-  const Scalar norm = std::max(Ad.cwiseAbs().rowwise().sum().maxCoeff(),
-                               std::numeric_limits<Scalar>::min());
-  // An eigenvalue counts as "on the axis" within the accuracy eigenvalues are
-  // computed to (~ n eps ||A||); a nearly-negative real pair would produce a
-  // logarithm with a huge, meaningless imaginary-frequency content anyway.
-  const Scalar tol = Scalar(100) * Scalar(Ad.rows()) * std::numeric_limits<Scalar>::epsilon() * norm;
-  for (Eigen::Index i = 0; i < Ad.rows(); ++i) {
-    const std::complex<Scalar> l = es.eigenvalues()(i);
-    if (abs(l.imag()) <= tol && l.real() <= tol)
-      throw NotWellPosedError("A", "has an eigenvalue on the closed negative real axis (or zero); "
-                                   "no real principal logarithm exists");
-  }
-  Matrix F = Ad.log();
-  if (!F.allFinite()) throw NumericalError("continuous_generator: matrix logarithm is not finite");
-  return F / h;
+  return detail::continuous_generator<typename Derived::Scalar>(A, h);
 }
 
+}  // namespace identify
+}  // namespace adastab
+
+#include "adastab/identify/companion_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace identify {
+extern template class CompanionSpectralRadius<double>;
+extern template Eigen::Matrix<double, 1, Eigen::Dynamic> companion_output<double>(Eigen::Index);
+namespace detail {
+extern template Eigen::MatrixXd companion_matrix<double>(const Eigen::Ref<const Eigen::VectorXd>&);
+extern template Eigen::VectorXd companion_state<double>(const Eigen::Ref<const Eigen::VectorXd>&, Eigen::Index);
+extern template double ar_spectral_radius<double>(const Eigen::Ref<const Eigen::VectorXd>&);
+extern template Eigen::MatrixXd continuous_generator<double>(const Eigen::Ref<const Eigen::MatrixXd>&, double);
+}  // namespace detail
 }  // namespace identify
 }  // namespace adastab

@@ -34,19 +34,8 @@ class MultiChannelArIdentifier {
   using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
   using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
 
-  explicit MultiChannelArIdentifier(const std::vector<SlidingArOptions<Scalar>>& channels) {
-    if (channels.empty()) throw InvalidArgument("channels", "must not be empty");
-    Eigen::Index total = 0;
-    for (const auto& o : channels) {
-      id_.emplace_back(o);
-      total += o.n_max;
-    }
-    A_ = Matrix::Zero(total, total);
-    C_ = Matrix::Zero(static_cast<Eigen::Index>(channels.size()), total);
-    x_ = Vector::Zero(total);
-  }
-  MultiChannelArIdentifier(Eigen::Index channels, const SlidingArOptions<Scalar>& options)
-      : MultiChannelArIdentifier(make(channels, options)) {}
+  explicit MultiChannelArIdentifier(const std::vector<SlidingArOptions<Scalar>>& channels);
+  MultiChannelArIdentifier(Eigen::Index channels, const SlidingArOptions<Scalar>& options);
 
   Eigen::Index channels() const { return static_cast<Eigen::Index>(id_.size()); }
   const SlidingArIdentifier<Scalar>& channel(Eigen::Index j) const {
@@ -61,49 +50,17 @@ class MultiChannelArIdentifier {
   /// max_j rho(A_zj) = rho(A_z).
   Scalar spectral_radius() const { return rho_; }
 
-  /// Feeds one sample per channel; returns ready().
+  /// Feeds one sample per channel; returns ready(). (A contiguous vector --
+  /// VectorX, fixed-size, Map, Ref, column block -- is bound without a copy.)
   template <typename Derived>
   bool update(const Eigen::MatrixBase<Derived>& z) {
-    if (z.size() != channels())
-      throw DimensionError("z", "must have one entry per channel (" + std::to_string(channels()) + ")");
-    if (!z.allFinite()) throw InvalidArgument("z", "must have finite entries (samples rejected, state unchanged)");
-    bool all = true;
-    for (std::size_t j = 0; j < id_.size(); ++j)
-      all = id_[j].update(z.reshaped()(static_cast<Eigen::Index>(j))).has_model() && all;
-    ready_ = all;
-    if (!all) {
-      order_ = 0;
-      rho_ = Scalar(0);
-      return false;
-    }
-    const Eigen::Index used = order_;
-    Eigen::Index total = 0;
-    for (const auto& id : id_) total += id.model().order();
-    // Clear only the previously used corner: the rest is already zero.
-    const Eigen::Index clear = std::max(used, total);
-    A_.topLeftCorner(clear, clear).setZero();
-    C_.leftCols(clear).setZero();
-    Eigen::Index off = 0;
-    rho_ = Scalar(0);
-    for (std::size_t j = 0; j < id_.size(); ++j) {
-      const auto& m = id_[j].model();
-      const Eigen::Index n = m.order();
-      A_.block(off, off, n, n) = m.A_z();
-      C_(static_cast<Eigen::Index>(j), off) = Scalar(1);
-      x_.segment(off, n) = m.x_z0();
-      rho_ = std::max(rho_, m.spectral_radius());
-      off += n;
-    }
-    order_ = total;
-    return true;
+    return update_samples(detail::as_vector(z));
   }
 
  private:
+  bool update_samples(const Eigen::Ref<const Vector>& z);
   static std::vector<SlidingArOptions<Scalar>> make(Eigen::Index channels,
-                                                    const SlidingArOptions<Scalar>& o) {
-    if (channels < 1) throw InvalidArgument("channels", "must be >= 1");
-    return std::vector<SlidingArOptions<Scalar>>(static_cast<std::size_t>(channels), o);
-  }
+                                                    const SlidingArOptions<Scalar>& o);
 
   std::vector<SlidingArIdentifier<Scalar>> id_;
   Matrix A_, C_;
@@ -113,5 +70,13 @@ class MultiChannelArIdentifier {
   Scalar rho_ = Scalar(0);
 };
 
+}  // namespace identify
+}  // namespace adastab
+
+#include "adastab/identify/multi_channel_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace identify {
+extern template class MultiChannelArIdentifier<double>;
 }  // namespace identify
 }  // namespace adastab

@@ -77,25 +77,10 @@ class ParametricDisturbanceModel {
   /// Algorithm 3.2 step 2 into preallocated storage: A_z (state x state),
   /// C_z (output x state), x_z0 (state).
   void realise(const Eigen::Ref<const Vector>& gamma, Eigen::Ref<Matrix> A_z,
-               Eigen::Ref<Matrix> C_z, Eigen::Ref<Vector> x_z0) const {
-    require_size("gamma", gamma, parameter_count(), 1);
-    require_finite("gamma", gamma);
-    require_size("A_z", A_z, state_dim(), state_dim());
-    require_size("C_z", C_z, output_dim(), state_dim());
-    require_size("x_z0", x_z0, state_dim(), 1);
-    do_realise(gamma, A_z, C_z, x_z0);
-  }
+               Eigen::Ref<Matrix> C_z, Eigen::Ref<Vector> x_z0) const;
 
   /// Allocating convenience form of realise().
-  ParametricRealisation<Scalar> realisation(const Eigen::Ref<const Vector>& gamma) const {
-    ParametricRealisation<Scalar> r;
-    r.A_z = Matrix::Zero(state_dim(), state_dim());
-    r.C_z = Matrix::Zero(output_dim(), state_dim());
-    r.x_z0 = Vector::Zero(state_dim());
-    r.domain = domain();
-    realise(gamma, r.A_z, r.C_z, r.x_z0);
-    return r;
-  }
+  ParametricRealisation<Scalar> realisation(const Eigen::Ref<const Vector>& gamma) const;
 
  protected:
   virtual void do_realise(const Eigen::Ref<const Vector>& gamma, Eigen::Ref<Matrix> A_z,
@@ -110,49 +95,20 @@ class MovingLoadModel final : public ParametricDisturbanceModel<Scalar> {
   enum class Output { full, modal };
 
   /// n modes (thesis: 5), beam length L > 0, linear density mu > 0, force P (< 0 downwards).
-  MovingLoadModel(Eigen::Index modes, Scalar L, Scalar mu, Scalar P, Output output = Output::full)
-      : n_(modes), L_(L), mu_(mu), P_(P), output_(output) {
-    if (modes < 1) throw InvalidArgument("modes", "must be >= 1");
-    require_positive("L", L);
-    require_positive("mu", mu);
-    if (!std::isfinite(static_cast<double>(P))) throw InvalidArgument("P", "must be finite");
-  }
+  MovingLoadModel(Eigen::Index modes, Scalar L, Scalar mu, Scalar P, Output output = Output::full);
 
-  Eigen::Index parameter_count() const override { return 2; }
-  Eigen::Index state_dim() const override { return 2 * n_; }
-  Eigen::Index output_dim() const override { return output_ == Output::full ? 2 * n_ : n_; }
-  TimeDomain domain() const override { return TimeDomain::continuous; }
+  Eigen::Index parameter_count() const override;
+  Eigen::Index state_dim() const override;
+  Eigen::Index output_dim() const override;
+  TimeDomain domain() const override;
   Eigen::Index modes() const { return n_; }
 
   /// Eq. (5.84): the modal force vector -(P/mu) sin(l pi p / L), zero off the beam.
-  Vector modal_force(Scalar p) const {
-    Vector f = Vector::Zero(n_);
-    if (!(p >= Scalar(0) && p < L_)) return f;
-    const Scalar pi = Scalar(EIGEN_PI);
-    for (Eigen::Index l = 1; l <= n_; ++l) f(l - 1) = -(P_ / mu_) * std::sin(Scalar(l) * pi * p / L_);
-    return f;
-  }
+  Vector modal_force(Scalar p) const;
 
  protected:
   void do_realise(const Eigen::Ref<const Vector>& gamma, Eigen::Ref<Matrix> A_z,
-                  Eigen::Ref<Matrix> C_z, Eigen::Ref<Vector> x_z0) const override {
-    const Scalar pi = Scalar(EIGEN_PI);
-    const Scalar p = gamma(0), v = gamma(1);
-    const Scalar w1 = pi * v / L_;
-    A_z.setZero();
-    A_z.topRightCorner(n_, n_).setIdentity();
-    for (Eigen::Index l = 1; l <= n_; ++l) A_z(n_ + l - 1, l - 1) = -(w1 * w1) * Scalar(l * l);
-    C_z.setZero();
-    const Eigen::Index row0 = output_ == Output::full ? n_ : 0;
-    for (Eigen::Index l = 0; l < n_; ++l) C_z(row0 + l, l) = -P_ / mu_;
-    x_z0.setZero();
-    if (!(p >= Scalar(0) && p < L_)) return;  // load off the beam: zero force
-    for (Eigen::Index l = 1; l <= n_; ++l) {
-      const Scalar arg = Scalar(l) * pi * p / L_;
-      x_z0(l - 1) = std::sin(arg);
-      x_z0(n_ + l - 1) = Scalar(l) * w1 * std::cos(arg);
-    }
-  }
+                  Eigen::Ref<Matrix> C_z, Eigen::Ref<Vector> x_z0) const override;
 
  private:
   Eigen::Index n_;
@@ -169,33 +125,31 @@ class SinusoidModel final : public ParametricDisturbanceModel<Scalar> {
   /// Continuous-time model.
   SinusoidModel() = default;
   /// Discrete model with sampling period h > 0.
-  explicit SinusoidModel(Scalar h) : domain_(TimeDomain::discrete), h_(h) { require_positive("h", h); }
+  explicit SinusoidModel(Scalar h);
 
-  Eigen::Index parameter_count() const override { return 3; }
-  Eigen::Index state_dim() const override { return 2; }
-  Eigen::Index output_dim() const override { return 1; }
-  TimeDomain domain() const override { return domain_; }
+  Eigen::Index parameter_count() const override;
+  Eigen::Index state_dim() const override;
+  Eigen::Index output_dim() const override;
+  TimeDomain domain() const override;
 
  protected:
   void do_realise(const Eigen::Ref<const Vector>& gamma, Eigen::Ref<Matrix> A_z,
-                  Eigen::Ref<Matrix> C_z, Eigen::Ref<Vector> x_z0) const override {
-    const Scalar w = gamma(0), a = gamma(1), phi = gamma(2);
-    C_z(0, 0) = Scalar(1);
-    C_z(0, 1) = Scalar(0);
-    if (domain_ == TimeDomain::continuous) {
-      A_z << Scalar(0), Scalar(1), -w * w, Scalar(0);
-      x_z0 << a * std::sin(phi), a * w * std::cos(phi);
-    } else {
-      const Scalar c = std::cos(w * h_), s = std::sin(w * h_);
-      A_z << c, s, -s, c;
-      x_z0 << a * std::sin(phi), a * std::cos(phi);
-    }
-  }
+                  Eigen::Ref<Matrix> C_z, Eigen::Ref<Vector> x_z0) const override;
 
  private:
   TimeDomain domain_ = TimeDomain::continuous;
   Scalar h_ = Scalar(0);
 };
 
+}  // namespace identify
+}  // namespace adastab
+
+#include "adastab/identify/parametric_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace identify {
+extern template class ParametricDisturbanceModel<double>;
+extern template class MovingLoadModel<double>;
+extern template class SinusoidModel<double>;
 }  // namespace identify
 }  // namespace adastab
