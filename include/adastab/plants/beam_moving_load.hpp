@@ -88,19 +88,12 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <algorithm>
 #include <array>
-#include <cmath>
-#include <complex>
 #include <limits>
 #include <memory>
-#include <sstream>
 #include <string>
-#include <utility>
 #include <vector>
 
-#include "adastab/core/checks.hpp"
-#include "adastab/core/error.hpp"
 #include "adastab/identify/parametric.hpp"
 
 namespace adastab {
@@ -113,32 +106,14 @@ enum class SupportLayout {
   table_literal  ///< a_j = 0.205 L for all j (Table 5.12 as printed)
 };
 
-inline const char* to_string(SupportLayout s) noexcept {
-  switch (s) {
-    case SupportLayout::staggered: return "staggered";
-    case SupportLayout::equidistant: return "equidistant";
-    case SupportLayout::table_literal: return "table_literal";
-  }
-  return "unknown";
-}
+const char* to_string(SupportLayout s) noexcept;
 
 /// Parses "staggered", "equidistant", "table_literal"; throws InvalidArgument("layout").
-inline SupportLayout support_layout_from_string(const std::string& name) {
-  for (SupportLayout s : {SupportLayout::staggered, SupportLayout::equidistant, SupportLayout::table_literal})
-    if (name == to_string(s)) return s;
-  throw InvalidArgument("layout", "must be one of staggered, equidistant, table_literal (got '" + name + "')");
-}
+SupportLayout support_layout_from_string(const std::string& name);
 
 /// The four support positions as fractions a_j / L of the layout.
 template <typename Scalar = double>
-std::vector<Scalar> support_fractions(SupportLayout layout) {
-  switch (layout) {
-    case SupportLayout::equidistant: return {Scalar(0.2), Scalar(0.4), Scalar(0.6), Scalar(0.8)};
-    case SupportLayout::table_literal: return {Scalar(0.205), Scalar(0.205), Scalar(0.205), Scalar(0.205)};
-    case SupportLayout::staggered: break;
-  }
-  return {Scalar(0.205), Scalar(0.41), Scalar(0.615), Scalar(0.82)};
-}
+std::vector<Scalar> support_fractions(SupportLayout layout);
 
 /// Table 5.12 (defaults) plus the modelling options.
 template <typename Scalar = double>
@@ -159,37 +134,11 @@ struct BeamParameters {
   Scalar structural_damping_ratio = Scalar(0);
 
   /// Support spring stiffness k [N/m].
-  Scalar support_stiffness() const { return support_stiffness_ratio * Scalar(48) * EI / (L * L * L); }
+  Scalar support_stiffness() const;
   /// Eq. (5.63): v_crit = (pi / L) sqrt(EI / mu) (17.49 m/s for Table 5.12).
-  Scalar critical_speed() const {
-    using std::sqrt;
-    return Scalar(EIGEN_PI) / L * sqrt(EI / mu);
-  }
+  Scalar critical_speed() const;
   /// Throws InvalidArgument naming the offending field.
-  void validate() const {
-    using std::isfinite;
-    auto pos = [](const char* name, Scalar v) {
-      if (!(isfinite(static_cast<double>(v)) && v > Scalar(0))) throw InvalidArgument(name, "must be finite and > 0");
-    };
-    auto nonneg = [](const char* name, Scalar v) {
-      if (!(isfinite(static_cast<double>(v)) && v >= Scalar(0))) throw InvalidArgument(name, "must be finite and >= 0");
-    };
-    pos("BeamParameters::mu", mu);
-    pos("BeamParameters::EI", EI);
-    pos("BeamParameters::L", L);
-    if (!isfinite(static_cast<double>(P))) throw InvalidArgument("BeamParameters::P", "must be finite");
-    nonneg("BeamParameters::support_stiffness_ratio", support_stiffness_ratio);
-    nonneg("BeamParameters::c_min", c_min);
-    if (!(isfinite(static_cast<double>(c_max)) && c_max > c_min))
-      throw InvalidArgument("BeamParameters::c_max", "must be finite and > c_min");
-    nonneg("BeamParameters::structural_damping_ratio", structural_damping_ratio);
-    if (modes < 1) throw InvalidArgument("BeamParameters::modes", "must be >= 1");
-    if (support_fractions.empty())
-      throw InvalidArgument("BeamParameters::support_fractions", "must hold at least one support");
-    for (Scalar f : support_fractions)
-      if (!(isfinite(static_cast<double>(f)) && f > Scalar(0) && f < Scalar(1)))
-        throw InvalidArgument("BeamParameters::support_fractions", "must lie in (0, 1) (a_j strictly inside the span)");
-  }
+  void validate() const;
 };
 
 /// Units of the semi-active control (see the header comment).
@@ -220,225 +169,88 @@ class BeamMovingLoad {
   using LoadModel = identify::MovingLoadModel<Scalar>;
   using LoadOutput = typename LoadModel::Output;
 
-  explicit BeamMovingLoad(const BeamParameters<Scalar>& params = BeamParameters<Scalar>()) : p_(params) {
-    p_.validate();
-    n_ = p_.modes;
-    m_ = static_cast<Eigen::Index>(p_.support_fractions.size());
-    const Scalar pi = Scalar(EIGEN_PI);
-    Phi_.resize(n_, m_);
-    for (Eigen::Index j = 0; j < m_; ++j)
-      for (Eigen::Index l = 1; l <= n_; ++l)
-        Phi_(l - 1, j) = std::sin(Scalar(l) * pi * p_.support_fractions[static_cast<std::size_t>(j)]);
-    omega_.resize(n_);
-    using std::sqrt;
-    for (Eigen::Index l = 1; l <= n_; ++l) {
-      const Scalar kl = Scalar(l) * pi / p_.L;
-      omega_(l - 1) = kl * kl * sqrt(p_.EI / p_.mu);
-    }
-  }
+  explicit BeamMovingLoad(const BeamParameters<Scalar>& params = BeamParameters<Scalar>());
 
   const BeamParameters<Scalar>& parameters() const { return p_; }
   Eigen::Index modes() const { return n_; }
   Eigen::Index state_dim() const { return 2 * n_; }
   Eigen::Index supports() const { return m_; }
   /// a_j [m].
-  Scalar support_position(Eigen::Index j) const {
-    check_support(j);
-    return p_.support_fractions[static_cast<std::size_t>(j)] * p_.L;
-  }
+  Scalar support_position(Eigen::Index j) const;
 
   /// phi(xi) = [sin(l pi xi / L)]_{l=1..n} (no off-beam cut; xi finite).
-  Vector mode_shapes(Scalar xi) const {
-    check_position("xi", xi);
-    Vector phi(n_);
-    const Scalar pi = Scalar(EIGEN_PI);
-    for (Eigen::Index l = 1; l <= n_; ++l) phi(l - 1) = std::sin(Scalar(l) * pi * xi / p_.L);
-    return phi;
-  }
+  Vector mode_shapes(Scalar xi) const;
   /// Eq. (5.72): G_j = phi(a_j) phi(a_j)'.
-  Matrix G(Eigen::Index j) const {
-    check_support(j);
-    return Phi_.col(j) * Phi_.col(j).transpose();
-  }
+  Matrix G(Eigen::Index j) const;
   /// Bare-beam natural frequencies omega_l = (l pi / L)^2 sqrt(EI/mu) [rad/s].
   const Vector& bare_frequencies() const { return omega_; }
 
   /// M = mu I (Eq. (5.76)).
-  Matrix mass_matrix() const { return p_.mu * Matrix::Identity(n_, n_); }
+  Matrix mass_matrix() const;
   /// K = EI pi^4/L^4 H^4 + (2k/L) sum_j G_j (Eq. (5.76)).
-  Matrix stiffness_matrix() const {
-    Matrix K = (Scalar(2) * p_.support_stiffness() / p_.L) * (Phi_ * Phi_.transpose());
-    K.diagonal() += p_.mu * omega_.cwiseProduct(omega_);
-    return K;
-  }
+  Matrix stiffness_matrix() const;
   /// C(c) = (2/L) sum_j c_j G_j + C_s for physical damper coefficients c (size m).
-  Matrix damping_matrix(const Vector& c) const {
-    require_size("c", c, m_, 1);
-    require_finite("c", c);
-    Matrix C = (Scalar(2) / p_.L) * (Phi_ * c.asDiagonal() * Phi_.transpose());
-    C.diagonal() += Scalar(2) * p_.structural_damping_ratio * p_.mu * omega_;
-    return C;
-  }
+  Matrix damping_matrix(const Vector& c) const;
   /// Eq. (5.59): c_j(u_j) for a normalised u (size m). u outside [-1, 1] is
   /// not clipped (the caller's saturation decides).
-  Vector damper_coefficients(const Vector& u) const {
-    require_size("u", u, m_, 1);
-    require_finite("u", u);
-    const Scalar half = (p_.c_max - p_.c_min) / Scalar(2), mid = (p_.c_max + p_.c_min) / Scalar(2);
-    return (Vector::Constant(m_, mid) + half * u).eval();
-  }
+  Vector damper_coefficients(const Vector& u) const;
 
   /// A of Eq. (5.75) in the given units.
-  Matrix A(BeamControlUnits units = BeamControlUnits::normalised) const {
-    const Vector c = units == BeamControlUnits::normalised
-                         ? Vector::Constant(m_, (p_.c_max + p_.c_min) / Scalar(2))
-                         : Vector::Zero(m_);
-    return first_order(stiffness_matrix(), damping_matrix(c));
-  }
+  Matrix A(BeamControlUnits units = BeamControlUnits::normalised) const;
   /// B_j of Eq. (5.75) (2n x 2n each) in the given units.
-  std::vector<Matrix> B(BeamControlUnits units = BeamControlUnits::normalised) const {
-    const Scalar f = units == BeamControlUnits::normalised ? (p_.c_max - p_.c_min) / (p_.L * p_.mu)
-                                                           : Scalar(2) / (p_.L * p_.mu);
-    std::vector<Matrix> Bs;
-    Bs.reserve(static_cast<std::size_t>(m_));
-    for (Eigen::Index j = 0; j < m_; ++j) {
-      Matrix Bj = Matrix::Zero(2 * n_, 2 * n_);
-      Bj.bottomRightCorner(n_, n_) = -f * (Phi_.col(j) * Phi_.col(j).transpose());
-      Bs.push_back(std::move(Bj));
-    }
-    return Bs;
-  }
-  Vector u_min(BeamControlUnits units = BeamControlUnits::normalised) const {
-    return Vector::Constant(m_, units == BeamControlUnits::normalised ? Scalar(-1) : p_.c_min);
-  }
-  Vector u_max(BeamControlUnits units = BeamControlUnits::normalised) const {
-    return Vector::Constant(m_, units == BeamControlUnits::normalised ? Scalar(1) : p_.c_max);
-  }
+  std::vector<Matrix> B(BeamControlUnits units = BeamControlUnits::normalised) const;
+  Vector u_min(BeamControlUnits units = BeamControlUnits::normalised) const;
+  Vector u_max(BeamControlUnits units = BeamControlUnits::normalised) const;
   /// The thesis' passive comparison "maximal constant control u0 = 1" (= u_max).
   Vector passive_control(BeamControlUnits units = BeamControlUnits::normalised) const { return u_max(units); }
 
   /// A + sum_j u_j B_j for a NORMALISED u (size m), computed directly from
   /// the damper coefficients (Eq. (5.59)).
-  Matrix state_matrix(const Vector& u) const {
-    return first_order(stiffness_matrix(), damping_matrix(damper_coefficients(u)));
-  }
+  Matrix state_matrix(const Vector& u) const;
   /// max Re lambda(A + sum u_j B_j), normalised u; < 0 iff Hurwitz (Assumption 3.5 for u = u0).
-  Scalar spectral_abscissa(const Vector& u) const {
-    Eigen::EigenSolver<Matrix> es(state_matrix(u), false);
-    return es.eigenvalues().real().maxCoeff();
-  }
+  Scalar spectral_abscissa(const Vector& u) const;
   /// Modes l (1-based) with |sin(l pi a_j / L)| <= tol for every support: not
   /// touched by any support, hence undamped unless structural damping is set.
-  std::vector<Eigen::Index> modes_at_support_nodes(Scalar tol = Scalar(1e3) * std::numeric_limits<Scalar>::epsilon()) const {
-    std::vector<Eigen::Index> r;
-    for (Eigen::Index l = 0; l < n_; ++l)
-      if (Phi_.row(l).cwiseAbs().maxCoeff() <= tol) r.push_back(l + 1);
-    return r;
-  }
+  std::vector<Eigen::Index> modes_at_support_nodes(
+      Scalar tol = Scalar(1e3) * std::numeric_limits<Scalar>::epsilon()) const;
 
   /// Eq. (5.79): Q = (2/L) blkdiag(I, 0); x'Qx = int_0^L w^2 dxi.
-  Matrix Q() const {
-    Matrix Qm = Matrix::Zero(2 * n_, 2 * n_);
-    Qm.topLeftCorner(n_, n_).setIdentity();
-    return (Scalar(2) / p_.L) * Qm;
-  }
+  Matrix Q() const;
   /// x'Qx (the integrand of Eq. (5.78)).
-  Scalar running_cost(const Vector& x) const {
-    check_state(x);
-    return Scalar(2) / p_.L * x.head(n_).squaredNorm();
-  }
+  Scalar running_cost(const Vector& x) const;
 
   /// b(s) with F(s) = P b(s) (Eq. (5.77)): [0; -(1/mu) phi(s)], zero off the beam.
-  Vector load_input(Scalar s) const {
-    check_position("s", s);
-    Vector b = Vector::Zero(2 * n_);
-    if (!(s >= Scalar(0) && s < p_.L)) return b;
-    b.tail(n_) = -mode_shapes(s) / p_.mu;
-    return b;
-  }
+  Vector load_input(Scalar s) const;
   /// F(s) = P b(s): the forcing vector of Eq. (5.77) for the load at s.
-  Vector load_forcing(Scalar s) const { return p_.P * load_input(s); }
+  Vector load_forcing(Scalar s) const;
 
   /// The moving-load disturbance model of Eqs. (5.82)-(5.90) (note 19's fix)
   /// with this beam's n, L, mu, P. gamma = [s, v] (disturbance_parameters()).
-  std::shared_ptr<const LoadModel> disturbance_model(LoadOutput output = LoadOutput::full) const {
-    return std::make_shared<const LoadModel>(n_, p_.L, p_.mu, p_.P, output);
-  }
+  std::shared_ptr<const LoadModel> disturbance_model(LoadOutput output = LoadOutput::full) const;
   /// B_z matching disturbance_model(output): I (full) or [0; I] (modal).
-  Matrix disturbance_input(LoadOutput output = LoadOutput::full) const {
-    if (output == LoadOutput::full) return Matrix::Identity(2 * n_, 2 * n_);
-    Matrix Bz = Matrix::Zero(2 * n_, n_);
-    Bz.bottomRows(n_).setIdentity();
-    return Bz;
-  }
+  Matrix disturbance_input(LoadOutput output = LoadOutput::full) const;
   /// gamma_i = [p_i, v_i] (Sec. 5.3, end of "Parametric identification").
-  static Vector disturbance_parameters(Scalar s, Scalar v) {
-    Vector g(2);
-    g << s, v;
-    return g;
-  }
+  static Vector disturbance_parameters(Scalar s, Scalar v);
 
   /// Everything LyapunovSwitching's constructor needs (A, B_j, B_z, limits, Q).
   BilinearPlant<Scalar> bilinear_plant(BeamControlUnits units = BeamControlUnits::normalised,
-                                       LoadOutput output = LoadOutput::full) const {
-    BilinearPlant<Scalar> bp;
-    bp.A = A(units);
-    bp.B = B(units);
-    bp.B_z = disturbance_input(output);
-    bp.u_min = u_min(units);
-    bp.u_max = u_max(units);
-    bp.Q = Q();
-    return bp;
-  }
+                                       LoadOutput output = LoadOutput::full) const;
 
   /// x' = (A + sum u_j B_j) x + F(s), normalised u.
-  Vector derivative(const Vector& x, const Vector& u, Scalar s) const {
-    check_state(x);
-    return state_matrix(u) * x + load_forcing(s);
-  }
+  Vector derivative(const Vector& x, const Vector& u, Scalar s) const;
 
   /// w(xi) = (2/L) sum_l V_l sin(l pi xi / L) (Eq. (5.64)).
-  Scalar deflection(const Vector& x, Scalar xi) const {
-    check_state(x);
-    return Scalar(2) / p_.L * mode_shapes(xi).dot(x.head(n_));
-  }
+  Scalar deflection(const Vector& x, Scalar xi) const;
   /// dw/dt at xi.
-  Scalar deflection_velocity(const Vector& x, Scalar xi) const {
-    check_state(x);
-    return Scalar(2) / p_.L * mode_shapes(xi).dot(x.tail(n_));
-  }
+  Scalar deflection_velocity(const Vector& x, Scalar xi) const;
   /// Force each support exerts on the beam, -(k w(a_j) + c_j(u_j) w'(a_j)) [N], normalised u.
-  Vector support_forces(const Vector& x, const Vector& u) const {
-    check_state(x);
-    const Vector c = damper_coefficients(u);
-    Vector f(m_);
-    const Scalar k = p_.support_stiffness();
-    for (Eigen::Index j = 0; j < m_; ++j) {
-      const Scalar w = Scalar(2) / p_.L * Phi_.col(j).dot(x.head(n_));
-      const Scalar wt = Scalar(2) / p_.L * Phi_.col(j).dot(x.tail(n_));
-      f(j) = -(k * w + c(j) * wt);
-    }
-    return f;
-  }
+  Vector support_forces(const Vector& x, const Vector& u) const;
 
  private:
-  Matrix first_order(const Matrix& K, const Matrix& C) const {
-    Matrix Am = Matrix::Zero(2 * n_, 2 * n_);
-    Am.topRightCorner(n_, n_).setIdentity();
-    Am.bottomLeftCorner(n_, n_) = -K / p_.mu;
-    Am.bottomRightCorner(n_, n_) = -C / p_.mu;
-    return Am;
-  }
-  void check_support(Eigen::Index j) const {
-    if (j < 0 || j >= m_) throw InvalidArgument("j", "must be a support index in [0, " + std::to_string(m_) + ")");
-  }
-  static void check_position(const char* name, Scalar s) {
-    if (!std::isfinite(static_cast<double>(s))) throw InvalidArgument(name, "must be finite");
-  }
-  void check_state(const Vector& x) const {
-    require_size("x", x, 2 * n_, 1);
-    require_finite("x", x);
-  }
+  Matrix first_order(const Matrix& K, const Matrix& C) const;
+  void check_support(Eigen::Index j) const;
+  static void check_position(const char* name, Scalar s);
+  void check_state(const Vector& x) const;
 
   BeamParameters<Scalar> p_;
   Eigen::Index n_ = 0, m_ = 0;
@@ -453,29 +265,12 @@ class BeamMovingLoad {
 /// The four thesis scenarios, in the order of Eqs. (5.91)-(5.94).
 enum class BeamScenario { accelerating, constant_speed, decelerating_stop, stop_and_go };
 
-inline const char* to_string(BeamScenario s) noexcept {
-  switch (s) {
-    case BeamScenario::accelerating: return "accelerating";
-    case BeamScenario::constant_speed: return "constant_speed";
-    case BeamScenario::decelerating_stop: return "decelerating_stop";
-    case BeamScenario::stop_and_go: return "stop_and_go";
-  }
-  return "unknown";
-}
+const char* to_string(BeamScenario s) noexcept;
 
-inline std::array<BeamScenario, 4> all_beam_scenarios() noexcept {
-  return {BeamScenario::accelerating, BeamScenario::constant_speed, BeamScenario::decelerating_stop,
-          BeamScenario::stop_and_go};
-}
+std::array<BeamScenario, 4> all_beam_scenarios() noexcept;
 
 /// Parses a scenario name; throws InvalidArgument("scenario") naming the valid ones.
-inline BeamScenario beam_scenario_from_string(const std::string& name) {
-  for (BeamScenario s : all_beam_scenarios())
-    if (name == to_string(s)) return s;
-  throw InvalidArgument("scenario",
-                        "must be one of accelerating, constant_speed, decelerating_stop, stop_and_go (got '" +
-                            name + "')");
-}
+BeamScenario beam_scenario_from_string(const std::string& name);
 
 /// Constant acceleration a from time t0 with position s0 and speed v0.
 template <typename Scalar = double>
@@ -500,48 +295,11 @@ class LoadMotion {
   /// @param segments  first at t0 = 0; see the header comment for the conditions.
   /// @param L         beam length (the load leaves at s >= L)
   /// @param horizon   simulation horizon T_f
-  LoadMotion(std::string name, std::vector<Segment> segments, Scalar L, Scalar horizon)
-      : name_(std::move(name)), seg_(std::move(segments)), L_(L), horizon_(horizon) {
-    validate();
-    leave_ = std::numeric_limits<Scalar>::infinity();
-    for (std::size_t i = 0; i < seg_.size(); ++i) {
-      const Scalar t_end = i + 1 < seg_.size() ? seg_[i + 1].t0 : std::numeric_limits<Scalar>::infinity();
-      const Scalar tau = time_to_reach(seg_[i], L_);
-      if (seg_[i].t0 + tau <= t_end) {
-        leave_ = seg_[i].t0 + tau;
-        break;
-      }
-    }
-  }
+  LoadMotion(std::string name, std::vector<Segment> segments, Scalar L, Scalar horizon);
 
   /// The thesis' motion of Eqs. (5.91)-(5.94) on a beam of length L (exactly
   /// the printed equations for L = 120 m; see the header comment otherwise).
-  static LoadMotion thesis(BeamScenario scenario, Scalar L = Scalar(120)) {
-    require_positive("L", L);
-    const Scalar v0 = Scalar(12);                 // Eqs. (5.93)-(5.94): 12 t - 3/5 t^2
-    const Scalar dec = v0 * v0 / L;               // 3/5 * 2 = 1.2 m/s^2 for L = 120
-    const Scalar t_stop = L / v0;                 // 10 s for L = 120
-    switch (scenario) {
-      case BeamScenario::accelerating: {          // Eq. (5.91): min(L, 5/6 t^2)
-        const Scalar a = Scalar(5) / Scalar(3);
-        using std::sqrt;
-        return LoadMotion(to_string(scenario), {{Scalar(0), Scalar(0), Scalar(0), a}}, L, sqrt(Scalar(2) * L / a));
-      }
-      case BeamScenario::constant_speed:          // Eq. (5.92): min(L, 13 t)
-        return LoadMotion(to_string(scenario), {{Scalar(0), Scalar(0), Scalar(13), Scalar(0)}}, L, L / Scalar(13));
-      case BeamScenario::decelerating_stop:       // Eq. (5.93)
-        return LoadMotion(to_string(scenario),
-                          {{Scalar(0), Scalar(0), v0, -dec}, {t_stop, L / Scalar(2), Scalar(0), Scalar(0)}}, L,
-                          Scalar(25));
-      case BeamScenario::stop_and_go:             // Eq. (5.94)
-        return LoadMotion(to_string(scenario),
-                          {{Scalar(0), Scalar(0), v0, -dec},
-                           {t_stop, L / Scalar(2), Scalar(0), Scalar(0)},
-                           {t_stop + Scalar(1), L / Scalar(2), Scalar(0), dec}},
-                          L, Scalar(30));
-    }
-    throw InvalidArgument("scenario", "unknown beam scenario");
-  }
+  static LoadMotion thesis(BeamScenario scenario, Scalar L = Scalar(120));
 
   const std::string& name() const { return name_; }
   Scalar beam_length() const { return L_; }
@@ -552,94 +310,21 @@ class LoadMotion {
   const std::vector<Segment>& segments() const { return seg_; }
   /// Times in (0, horizon] where the acceleration jumps (segment starts and
   /// the leave time): an integrator should stop there.
-  std::vector<Scalar> breakpoints() const {
-    std::vector<Scalar> b;
-    for (std::size_t i = 1; i < seg_.size(); ++i)
-      if (seg_[i].t0 < leave_ && seg_[i].t0 <= horizon_) b.push_back(seg_[i].t0);
-    if (leave_ <= horizon_) b.push_back(leave_);
-    return b;
-  }
+  std::vector<Scalar> breakpoints() const;
 
-  State state(Scalar t) const {
-    if (!(std::isfinite(static_cast<double>(t)) && t >= Scalar(0)))
-      throw InvalidArgument("t", "must be finite and >= 0");
-    if (t >= leave_) return State{L_, Scalar(0), Scalar(0), false};
-    const Segment& s = segment_at(t);
-    const Scalar tau = t - s.t0;
-    State st;
-    st.position = std::min(L_, s.s0 + s.v0 * tau + s.a * tau * tau / Scalar(2));
-    st.speed = s.v0 + s.a * tau;
-    st.acceleration = s.a;
-    st.on_beam = st.position >= Scalar(0) && st.position < L_;
-    return st;
-  }
+  State state(Scalar t) const;
   Scalar position(Scalar t) const { return state(t).position; }
   Scalar speed(Scalar t) const { return state(t).speed; }
   Scalar acceleration(Scalar t) const { return state(t).acceleration; }
   bool on_beam(Scalar t) const { return state(t).on_beam; }
   /// max_t v(t) over [0, horizon] (Table 5.13's "maximal velocity").
-  Scalar max_speed() const {
-    Scalar vmax = Scalar(0);
-    for (std::size_t i = 0; i < seg_.size(); ++i) {
-      if (seg_[i].t0 > horizon_ || seg_[i].t0 >= leave_) break;
-      Scalar t_end = i + 1 < seg_.size() ? seg_[i + 1].t0 : horizon_;
-      t_end = std::min({t_end, horizon_, leave_});
-      vmax = std::max({vmax, seg_[i].v0, seg_[i].v0 + seg_[i].a * (t_end - seg_[i].t0)});
-    }
-    return vmax;
-  }
+  Scalar max_speed() const;
 
  private:
   // Time tau >= 0 after the segment start at which s0 + v0 tau + a tau^2/2 = target; +inf if never.
-  static Scalar time_to_reach(const Segment& s, Scalar target) {
-    using std::sqrt;
-    const Scalar d = target - s.s0;
-    if (d <= Scalar(0)) return Scalar(0);
-    if (s.a == Scalar(0)) return s.v0 > Scalar(0) ? d / s.v0 : std::numeric_limits<Scalar>::infinity();
-    const Scalar disc = s.v0 * s.v0 + Scalar(2) * s.a * d;
-    if (disc < Scalar(0)) return std::numeric_limits<Scalar>::infinity();
-    // Stable root of a/2 tau^2 + v0 tau - d = 0: tau = 2d / (v0 + sqrt(disc)).
-    const Scalar den = s.v0 + sqrt(disc);
-    if (!(den > Scalar(0))) return std::numeric_limits<Scalar>::infinity();
-    return Scalar(2) * d / den;
-  }
-  const Segment& segment_at(Scalar t) const {
-    std::size_t i = 0;
-    while (i + 1 < seg_.size() && seg_[i + 1].t0 <= t) ++i;
-    return seg_[i];
-  }
-  void validate() const {
-    using std::abs;
-    auto finite = [](Scalar v) { return std::isfinite(static_cast<double>(v)); };
-    if (!(finite(L_) && L_ > Scalar(0))) throw InvalidArgument("L", "must be finite and > 0");
-    if (!(finite(horizon_) && horizon_ > Scalar(0))) throw InvalidArgument("horizon", "must be finite and > 0");
-    if (seg_.empty()) throw InvalidArgument("segments", "must not be empty");
-    for (const Segment& s : seg_)
-      if (!(finite(s.t0) && finite(s.s0) && finite(s.v0) && finite(s.a)))
-        throw InvalidArgument("segments", "must have finite t0, s0, v0, a");
-    if (seg_[0].t0 != Scalar(0)) throw InvalidArgument("segments", "the first segment must start at t0 = 0");
-    if (seg_[0].s0 < Scalar(0)) throw InvalidArgument("segments", "the load must start at s0 >= 0");
-    const Scalar tol = Scalar(1e3) * std::numeric_limits<Scalar>::epsilon();
-    for (std::size_t i = 0; i < seg_.size(); ++i) {
-      const Segment& s = seg_[i];
-      if (s.v0 < Scalar(0)) throw InvalidArgument("segments", "speed must be >= 0 (the load moves forward)");
-      if (i + 1 < seg_.size()) {
-        const Scalar dt = seg_[i + 1].t0 - s.t0;
-        if (!(dt > Scalar(0))) throw InvalidArgument("segments", "start times must be strictly increasing");
-        const Scalar v_end = s.v0 + s.a * dt;
-        if (v_end < -tol * (abs(s.v0) + abs(s.a) * dt))
-          throw InvalidArgument("segments", "speed must be >= 0 (the load moves forward)");
-        // Once the load has left, later segments do not matter.
-        const Scalar tau_leave = time_to_reach(s, L_);
-        if (tau_leave <= dt) break;
-        const Scalar s_end = s.s0 + s.v0 * dt + s.a * dt * dt / Scalar(2);
-        if (abs(s_end - seg_[i + 1].s0) > tol * std::max(L_, abs(s_end)))
-          throw InvalidArgument("segments", "position must be continuous between segments");
-      } else if (s.a < Scalar(0)) {
-        throw InvalidArgument("segments", "the last segment needs a >= 0 (speed must stay >= 0)");
-      }
-    }
-  }
+  static Scalar time_to_reach(const Segment& s, Scalar target);
+  const Segment& segment_at(Scalar t) const;
+  void validate() const;
 
   std::string name_;
   std::vector<Segment> seg_;
@@ -660,12 +345,7 @@ struct BeamThesisHorizon {
   double horizon_s;                ///< T_f as printed
 };
 
-inline std::array<BeamThesisHorizon, 4> beam_thesis_table_5_13() {
-  return {{{BeamScenario::accelerating, 1.14, 12.0, 12.0},
-           {BeamScenario::constant_speed, 0.74, 9.23, 9.23},
-           {BeamScenario::decelerating_stop, 0.69, std::numeric_limits<double>::quiet_NaN(), 25.0},
-           {BeamScenario::stop_and_go, 0.69, 21.0, 30.0}}};
-}
+std::array<BeamThesisHorizon, 4> beam_thesis_table_5_13();
 
 /// One row of Table 5.14: J(T_f) normalised by the open-loop optimum.
 struct BeamThesisResult {
@@ -675,18 +355,24 @@ struct BeamThesisResult {
   double optimal;   ///< open-loop optimum (CasADi, multiple shooting) = 1
 };
 
-inline std::array<BeamThesisResult, 4> beam_thesis_table_5_14() {
-  return {{{BeamScenario::accelerating, 1.985, 1.073, 1.000},
-           {BeamScenario::constant_speed, 2.476, 1.071, 1.000},
-           {BeamScenario::decelerating_stop, 1.434, 1.127, 1.000},
-           {BeamScenario::stop_and_go, 3.008, 1.185, 1.000}}};
-}
+std::array<BeamThesisResult, 4> beam_thesis_table_5_14();
 
 /// The "Avg." row of Table 5.14 as printed.
 struct BeamThesisAverage {
   double passive, adaptive, optimal;
 };
-inline BeamThesisAverage beam_thesis_table_5_14_average() { return {2.226, 1.114, 1.000}; }
+BeamThesisAverage beam_thesis_table_5_14_average();
 
+}  // namespace plants
+}  // namespace adastab
+
+#include "adastab/plants/beam_moving_load_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace plants {
+extern template std::vector<double> support_fractions<double>(SupportLayout);
+extern template struct BeamParameters<double>;
+extern template class BeamMovingLoad<double>;
+extern template class LoadMotion<double>;
 }  // namespace plants
 }  // namespace adastab

@@ -81,13 +81,9 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <cmath>
 #include <cstdint>
 #include <string>
 
-#include "adastab/core/checks.hpp"
-#include "adastab/core/error.hpp"
-#include "adastab/discretize/zoh.hpp"
 #include "adastab/estimate/kalman.hpp"
 #include "adastab/identify/shear_building_fit.hpp"
 #include "adastab/io/ground_motion.hpp"
@@ -107,30 +103,16 @@ struct HydraulicActuatorParameters {
   /// f_a / (u - d) at rest [N/m] per actuator.
   double static_gain() const noexcept { return a1 / a3; }
   /// @throws InvalidArgument.
-  void validate() const {
-    if (!(std::isfinite(a1) && a1 > 0)) throw InvalidArgument("actuator.a1", "must be finite and > 0");
-    if (!(std::isfinite(a2) && a2 >= 0)) throw InvalidArgument("actuator.a2", "must be finite and >= 0");
-    if (!(std::isfinite(a3) && a3 > 0)) throw InvalidArgument("actuator.a3", "must be finite and > 0");
-    if (per_storey < 1) throw InvalidArgument("actuator.per_storey", "must be >= 1");
-    if (!(std::isfinite(capacity) && capacity > 0))
-      throw InvalidArgument("actuator.capacity", "must be finite and > 0");
-  }
+  void validate() const;
 };
 
 /// Z1 of (5.39): (Z1 q)_k = q_k - q_{k-1}, q_0 = 0 (inter-storey drift).
 template <typename Scalar = double>
-Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> drift_operator(Eigen::Index n) {
-  if (n < 1) throw DimensionError("n", "must be >= 1");
-  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> Z = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Identity(n, n);
-  for (Eigen::Index k = 1; k < n; ++k) Z(k, k - 1) = Scalar(-1);
-  return Z;
-}
+Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> drift_operator(Eigen::Index n);
 
 /// Z2 = Z1' of (5.42): the storey forces on the floors, f = 6 Z2 f_a.
 template <typename Scalar = double>
-Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> storey_force_operator(Eigen::Index n) {
-  return drift_operator<Scalar>(n).transpose();
-}
+Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> storey_force_operator(Eigen::Index n);
 
 /// The SM with actuators and accelerometers (see the header comment).
 template <typename Scalar = double>
@@ -149,154 +131,47 @@ struct Building20Model {
   Eigen::Index states() const noexcept { return 3 * K.rows(); }
 
   /// @throws DimensionError, InvalidArgument.
-  void validate() const {
-    require_square("M", M);
-    const Eigen::Index n = M.rows();
-    if (n < 1) throw DimensionError("M", "must not be empty");
-    require_size("K", K, n, n);
-    require_size("C", C, n, n);
-    require_finite("M", M);
-    require_finite("K", K);
-    require_finite("C", C);
-    require_symmetric("M", M);
-    require_symmetric("K", K);
-    require_symmetric("C", C);
-    require_positive_definite("M", M);
-    actuator.validate();
-    if (!(std::isfinite(force_unit) && force_unit > 0)) throw InvalidArgument("force_unit", "must be finite and > 0");
-  }
+  void validate() const;
 
   /// A of (5.44). @throws as validate().
-  Matrix A() const {
-    validate();
-    const Eigen::Index n = floors();
-    const Matrix Minv = M.inverse();  // 20 x 20, SPD: harmless
-    const Matrix Z1 = drift_operator<Scalar>(n);
-    Matrix a = Matrix::Zero(3 * n, 3 * n);
-    a.block(0, n, n, n).setIdentity();
-    a.block(n, 0, n, n) = -Minv * K;
-    a.block(n, n, n, n) = -Minv * C;
-    const Scalar s = Scalar(force_unit);
-    a.block(n, 2 * n, n, n) = (Scalar(actuator.per_storey) * s) * Minv * Z1.transpose();
-    a.block(2 * n, 0, n, n) = -(Scalar(actuator.a1) / s) * Z1;
-    a.block(2 * n, n, n, n) = -(Scalar(actuator.a2) / s) * Z1;
-    a.block(2 * n, 2 * n, n, n) = -Scalar(actuator.a3) * Matrix::Identity(n, n);
-    return a;
-  }
+  Matrix A() const;
   /// B of (5.44): the stroke commands. @throws as validate().
-  Matrix B() const {
-    validate();
-    const Eigen::Index n = floors();
-    Matrix b = Matrix::Zero(3 * n, n);
-    b.block(2 * n, 0, n, n) = (Scalar(actuator.a1) / Scalar(force_unit)) * Matrix::Identity(n, n);
-    return b;
-  }
+  Matrix B() const;
   /// Bz for z = x_g'' (header: minus the thesis' +1 for x_e = -x_g).
-  Matrix Bz() const {
-    validate();
-    const Eigen::Index n = floors();
-    Matrix b = Matrix::Zero(3 * n, 1);
-    b.block(n, 0, n, 1).setConstant(Scalar(-1));
-    return b;
-  }
+  Matrix Bz() const;
   /// C of (5.44): absolute floor accelerations. @throws as validate().
-  Matrix Cy() const { return A().middleRows(floors(), floors()); }
+  Matrix Cy() const;
 
   /// Q of (5.49): blkdiag(K/2, M/2, 0).
-  Matrix energy_weight() const {
-    validate();
-    const Eigen::Index n = floors();
-    Matrix Q = Matrix::Zero(3 * n, 3 * n);
-    Q.block(0, 0, n, n) = K / Scalar(2);
-    Q.block(n, n, n, n) = M / Scalar(2);
-    return Q;
-  }
+  Matrix energy_weight() const;
   /// R of (5.50): r I (r = 5e6 in the thesis). @throws InvalidArgument (r <= 0).
-  Matrix control_weight(Scalar r = Scalar(5e6)) const {
-    require_positive("r", r);
-    return r * Matrix::Identity(floors(), floors());
-  }
+  Matrix control_weight(Scalar r = Scalar(5e6)) const;
 
   /// The SM as an engine plant: exact ZOH/FOH steps, y = absolute accelerations.
-  simulate::LinearPlant<Scalar> linear_plant() const {
-    const Eigen::Index n = floors();
-    return simulate::LinearPlant<Scalar>(A(), B(), Bz(), Cy(), Matrix::Zero(n, n), Matrix::Zero(n, 1));
-  }
+  simulate::LinearPlant<Scalar> linear_plant() const;
 
   /// Kalman design data of (5.45)-(5.48) at sample time h (W = 1e-6 I, V = I).
   /// @throws InvalidArgument (h).
-  estimate::KalmanModel<Scalar> kalman_model(Scalar h = Scalar(0.01)) const {
-    require_positive("h", h);
-    const auto d = discretize::zoh(A(), B(), Bz(), h);
-    estimate::KalmanModel<Scalar> km;
-    km.Ad = d.Ad;
-    km.Bd = d.Bd;
-    km.Bzd = d.Bzd;
-    km.C = Cy();
-    const auto cov = estimate::building_covariances<Scalar>(states(), floors());
-    km.G = cov.G;
-    km.W = cov.W;
-    km.V = cov.V;
-    return km;
-  }
+  estimate::KalmanModel<Scalar> kalman_model(Scalar h = Scalar(0.01)) const;
 
   /// Undamped natural frequencies of (K, M) [Hz], ascending.
-  Vector natural_frequencies_hz() const {
-    validate();
-    Eigen::GeneralizedSelfAdjointEigenSolver<Matrix> es(K, M, Eigen::EigenvaluesOnly);
-    Vector f = es.eigenvalues().cwiseMax(Scalar(0)).cwiseSqrt() / Scalar(2 * io::kPi);
-    return f;
-  }
+  Vector natural_frequencies_hz() const;
 };
 
 /// SM from identified shear-building parameters (5.34). @throws as validate().
 template <typename Scalar>
 Building20Model<Scalar> model_from_shear_building(const identify::ShearBuildingParameters<Scalar>& p,
                                                   const HydraulicActuatorParameters& actuator = {},
-                                                  std::string source = "identified shear building") {
-  const Eigen::Index n = p.stiffness.size();
-  if (n < 1) throw DimensionError("parameters.stiffness", "must not be empty");
-  require_size("parameters.mass", p.mass, n, 1);
-  require_size("parameters.damping", p.damping, n, 1);
-  Building20Model<Scalar> m;
-  m.M = p.mass.asDiagonal();
-  m.K = identify::storey_chain_matrix<Scalar>(p.stiffness);
-  m.C = identify::storey_chain_matrix<Scalar>(p.damping);
-  m.actuator = actuator;
-  m.source = std::move(source);
-  m.validate();
-  return m;
-}
+                                                  std::string source = "identified shear building");
 
 /// Storey values p_j back from a tridiagonal storey-chain matrix (the
 /// inverse of identify::storey_chain_matrix): p_n = A_nn, p_j = -A_{j-1,j}.
 template <typename Scalar>
-Eigen::Matrix<Scalar, Eigen::Dynamic, 1> storey_values(const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& A) {
-  require_square("A", A);
-  const Eigen::Index n = A.rows();
-  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> p(n);
-  for (Eigen::Index j = 1; j < n; ++j) p(j) = -A(j - 1, j);
-  // p_1 from the first diagonal entry: A_11 = p_1 + p_2.
-  p(0) = n > 1 ? A(0, 0) - p(1) : A(0, 0);
-  return p;
-}
+Eigen::Matrix<Scalar, Eigen::Dynamic, 1> storey_values(const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& A);
 
 /// The thesis author's 20-DOF matrices (data/benchmark20/wasilewski_20dof_model).
 /// @throws InvalidArgument ("file"), DimensionError (not square / sizes differ).
-inline Building20Model<double> load_wasilewski_sm(const std::string& dir,
-                                                 const HydraulicActuatorParameters& actuator = {}) {
-  Building20Model<double> m;
-  m.M = io::read_numeric_csv(dir + "/mass_matrix_kg.csv", false);
-  m.K = io::read_numeric_csv(dir + "/stiffness_matrix_N_per_m.csv", false);
-  m.C = io::read_numeric_csv(dir + "/damping_matrix_N_s_per_m.csv", false);
-  // The CSVs carry 15 significant digits; symmetrise the last-digit noise.
-  m.K = (m.K + m.K.transpose()).eval() / 2.0;
-  m.C = (m.C + m.C.transpose()).eval() / 2.0;
-  m.actuator = actuator;
-  m.source = "thesis author's 20-DOF model (" + dir + ")";
-  m.validate();
-  return m;
-}
+Building20Model<double> load_wasilewski_sm(const std::string& dir, const HydraulicActuatorParameters& actuator = {});
 
 /// Sensors of Sec. 5.2 (idealised accelerometers, one-sample delay).
 struct Building20SensorOptions {
@@ -312,27 +187,7 @@ struct Building20SensorOptions {
 /// @throws InvalidArgument.
 template <typename Scalar>
 simulate::LoopOptions<Scalar> building20_loop_options(const Building20Model<Scalar>& sm, Scalar duration,
-                                                      const Building20SensorOptions& s = {}) {
-  require_positive("h", s.h);
-  require_positive("duration", duration);
-  if (!(s.accelerometer_noise_std >= 0) || !(s.ground_noise_std >= 0))
-    throw InvalidArgument("sensors", "noise standard deviations must be >= 0");
-  simulate::LoopOptions<Scalar> o;
-  o.sample_time = Scalar(s.h);
-  o.start_time = Scalar(0);
-  o.end_time = duration;
-  o.sensor_delay = s.one_sample_delay;
-  if (s.accelerometer_noise_std > 0)
-    o.output_noise_std = simulate::LoopOptions<Scalar>::Vector::Constant(1, Scalar(s.accelerometer_noise_std));
-  if (s.ground_noise_std > 0)
-    o.disturbance_noise_std = simulate::LoopOptions<Scalar>::Vector::Constant(1, Scalar(s.ground_noise_std));
-  o.noise_seed = s.seed;
-  o.Q = sm.energy_weight();
-  o.R = simulate::LoopOptions<Scalar>::Matrix::Identity(sm.floors(), sm.floors());
-  o.divergence_threshold = Scalar(1e9);
-  o.progress_label = "building20";
-  return o;
-}
+                                                      const Building20SensorOptions& s = {});
 
 /// The thesis' four excitations (Sec. 5.2, Table 5.6) by name:
 ///   "el_centro" 50 s, "kobe" 40 s (data/earthquakes/, the thesis author's files);
@@ -341,27 +196,25 @@ simulate::LoopOptions<Scalar> building20_loop_options(const Building20Model<Scal
 ///   amplitude spectrum at those frequencies (io::spectrum_matched_polyharmonic).
 /// duration 0 = the thesis' T_f. @throws InvalidArgument (unknown name, too
 /// few frequencies, bad h or duration, a record error).
-inline io::SampledGroundMotion building20_excitation(const std::string& scenario,
-                                                     const std::string& earthquakes_dir,
-                                                     const Eigen::VectorXd& rm_frequencies_hz, double h = 0.01,
-                                                     double duration = 0.0) {
-  if (!(std::isfinite(duration) && duration >= 0.0))
-    throw InvalidArgument("duration", "must be finite and >= 0 (0 = the thesis' final time)");
-  auto T = [duration](double thesis) { return duration > 0.0 ? duration : thesis; };
-  if (scenario == "el_centro") return io::el_centro_1940(earthquakes_dir, h, T(50.0));
-  if (scenario == "kobe") return io::kobe_1995(earthquakes_dir, h, T(40.0));
-  if (scenario == "sine" || scenario == "polyharmonic") {
-    const Eigen::Index nf = scenario == "sine" ? 1 : 10;
-    if (rm_frequencies_hz.size() < nf)
-      throw InvalidArgument("rm_frequencies_hz", "must hold at least " + std::to_string(nf) +
-                                                     " natural frequencies of the RM for '" + scenario + "'");
-    const io::SampledGroundMotion ec = io::el_centro_1940(earthquakes_dir, h, 50.0);
-    io::SampledGroundMotion s = io::spectrum_matched_polyharmonic(
-        ec, rm_frequencies_hz.head(nf), T(scenario == "sine" ? 15.0 : 40.0), h, scenario);
-    return s;
-  }
-  throw InvalidArgument("scenario", "'" + scenario + "' is not one of el_centro, kobe, sine, polyharmonic");
-}
+io::SampledGroundMotion building20_excitation(const std::string& scenario, const std::string& earthquakes_dir,
+                                              const Eigen::VectorXd& rm_frequencies_hz, double h = 0.01,
+                                              double duration = 0.0);
 
+}  // namespace plants
+}  // namespace adastab
+
+#include "adastab/plants/building20_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace plants {
+extern template Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> drift_operator<double>(Eigen::Index);
+extern template Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic> storey_force_operator<double>(Eigen::Index);
+extern template struct Building20Model<double>;
+extern template Building20Model<double> model_from_shear_building<double>(
+    const identify::ShearBuildingParameters<double>&, const HydraulicActuatorParameters&, std::string);
+extern template Eigen::Matrix<double, Eigen::Dynamic, 1> storey_values<double>(
+    const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>&);
+extern template simulate::LoopOptions<double> building20_loop_options<double>(const Building20Model<double>&, double,
+                                                                              const Building20SensorOptions&);
 }  // namespace plants
 }  // namespace adastab

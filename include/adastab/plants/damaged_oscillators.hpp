@@ -41,14 +41,8 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <cmath>
-#include <string>
 
 #include "adastab/control/policy_iteration.hpp"
-#include "adastab/core/checks.hpp"
-#include "adastab/core/error.hpp"
-#include "adastab/discretize/zoh.hpp"
-#include "adastab/linalg/riccati.hpp"
 
 namespace adastab {
 namespace plants {
@@ -70,27 +64,7 @@ struct OscillatorParameters {
   Matrix Q = Matrix::Identity(4, 4);       ///< Eq. (5.102)
   Scalar R = Scalar(1);                    ///< Eq. (5.102)
 
-  void validate() const {
-    auto pos = [](const char* name, Scalar v) {
-      if (!(std::isfinite(static_cast<double>(v)) && v > Scalar(0))) throw InvalidArgument(name, "must be finite and > 0");
-    };
-    pos("OscillatorParameters::m1", m1);
-    pos("OscillatorParameters::m2", m2);
-    pos("OscillatorParameters::k1", k1);
-    pos("OscillatorParameters::k2", k2);
-    pos("OscillatorParameters::k3", k3);
-    if (!(std::isfinite(static_cast<double>(k3_damaged)) && k3_damaged >= Scalar(0)))
-      throw InvalidArgument("OscillatorParameters::k3_damaged", "must be finite and >= 0");
-    pos("OscillatorParameters::Ts", Ts);
-    if (!(std::isfinite(static_cast<double>(T_end)) && T_end > Ts))
-      throw InvalidArgument("OscillatorParameters::T_end", "must be finite and > Ts");
-    require_size("OscillatorParameters::x0", x0, 4, 1);
-    require_finite("OscillatorParameters::x0", x0);
-    require_size("OscillatorParameters::Q", Q, 4, 4);
-    require_finite("OscillatorParameters::Q", Q);
-    require_positive_definite("OscillatorParameters::Q", Q);
-    pos("OscillatorParameters::R", R);
-  }
+  void validate() const;
 };
 
 /// The cost of Eq. (5.100) split at the damage time.
@@ -107,125 +81,56 @@ class DamagedOscillators {
   using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
   using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
 
-  explicit DamagedOscillators(const OscillatorParameters<Scalar>& params = OscillatorParameters<Scalar>())
-      : p_(params) {
-    p_.validate();
-  }
+  explicit DamagedOscillators(const OscillatorParameters<Scalar>& params = OscillatorParameters<Scalar>());
 
   const OscillatorParameters<Scalar>& parameters() const { return p_; }
 
-  Matrix mass_matrix() const {
-    Matrix M = Matrix::Zero(2, 2);
-    M(0, 0) = p_.m1;
-    M(1, 1) = p_.m2;
-    return M;
-  }
+  Matrix mass_matrix() const;
   /// K(k3) of Eq. (5.96).
-  Matrix stiffness_matrix(Scalar k3) const {
-    check_k3(k3);
-    Matrix K(2, 2);
-    K << p_.k1 + p_.k2, -p_.k2, -p_.k2, p_.k2 + k3;
-    return K;
-  }
+  Matrix stiffness_matrix(Scalar k3) const;
   /// A(k3) of Eq. (5.99).
-  Matrix A(Scalar k3) const {
-    const Matrix K = stiffness_matrix(k3);
-    Matrix Am = Matrix::Zero(4, 4);
-    Am.topRightCorner(2, 2).setIdentity();
-    Am.row(2).head(2) = -K.row(0) / p_.m1;
-    Am.row(3).head(2) = -K.row(1) / p_.m2;
-    return Am;
-  }
+  Matrix A(Scalar k3) const;
   Matrix A_before() const { return A(p_.k3); }
   Matrix A_after() const { return A(p_.k3_damaged); }
   /// k3 in force at time t: k3 for t < Ts, k3' for t >= Ts.
   Scalar stiffness_at(Scalar t) const { return t < p_.Ts ? p_.k3 : p_.k3_damaged; }
   Matrix A_at(Scalar t) const { return A(stiffness_at(t)); }
   /// B of Eq. (5.99).
-  Matrix B() const {
-    Matrix Bm = Matrix::Zero(4, 1);
-    Bm(3, 0) = Scalar(1) / p_.m2;
-    return Bm;
-  }
+  Matrix B() const;
   Matrix Q() const { return p_.Q; }
-  Matrix R() const { return Matrix::Constant(1, 1, p_.R); }
+  Matrix R() const;
   Vector x0() const { return p_.x0; }
   Scalar Ts() const { return p_.Ts; }
   Scalar T_end() const { return p_.T_end; }
 
   /// Eq. (5.104) as printed, thesis convention u = K x: [0 0 0 -4].
-  static Matrix K0_thesis() {
-    Matrix K(1, 4);
-    K << Scalar(0), Scalar(0), Scalar(0), Scalar(-4);
-    return K;
-  }
+  static Matrix K0_thesis();
   /// The same law in the library convention u = -K x: [0 0 0 4].
-  static Matrix K0() { return PolicyIteration<Scalar>::from_thesis_gain(K0_thesis()); }
+  static Matrix K0();
 
   /// Policy-iteration settings of Sec. 5.4 with thesis-notes items 8-10 (see
   /// the header comment): dt = 0.165 s, N = 10 (h = 1.65 s), relative
   /// eps_stop = 1e-3, eps_start = 0.05, restart from K0.
-  static PolicyIterationOptions<Scalar> policy_iteration_options() {
-    PolicyIterationOptions<Scalar> o;
-    o.measurement_spacing = Scalar(0.165);
-    o.measurements = 10;
-    o.eps_stop = Scalar(1e-3);
-    o.eps_start = Scalar(0.05);
-    o.restart = PolicyRestart::InitialPolicy;
-    return o;
-  }
+  static PolicyIterationOptions<Scalar> policy_iteration_options();
   /// Adaptation period h = N dt of the options above (1.65 s).
   static Scalar adaptation_period() { return Scalar(10) * Scalar(0.165); }
 
   /// The CARE gain (library convention u = -K x) for stiffness k3, same Q, R.
-  Matrix lqr_gain(Scalar k3) const { return linalg::solve_care(A(k3), B(), Q(), R()).K; }
+  Matrix lqr_gain(Scalar k3) const;
 
   /// Exact J = int_0^duration (x'Qx + u'Ru) dt of the continuous closed loop
   /// x' = (A(k3) - B K) x, u = -K x, from x_init (Van Loan's integral by
   /// zoh_cost on sub-intervals of at most 0.1 s, so that an unstable loop
   /// does not lose accuracy in one large block exponential).
-  Scalar feedback_cost(Scalar k3, const Matrix& K, Scalar duration, const Vector& x_init) const {
-    require_size("K", K, 1, 4);
-    require_finite("K", K);
-    require_size("x_init", x_init, 4, 1);
-    require_finite("x_init", x_init);
-    if (!(std::isfinite(static_cast<double>(duration)) && duration >= Scalar(0)))
-      throw InvalidArgument("duration", "must be finite and >= 0");
-    if (duration == Scalar(0)) return Scalar(0);
-    const Matrix Acl = A(k3) - B() * K;
-    const Matrix W = Q() + K.transpose() * R() * K;
-    const int steps = static_cast<int>(std::ceil(static_cast<double>(duration / Scalar(0.1))));
-    const Scalar dt = duration / Scalar(steps);
-    const auto d = discretize::zoh_cost(Acl, Matrix::Zero(4, 1), W, Matrix::Zero(1, 1), dt);
-    Vector x = x_init;
-    Scalar J = Scalar(0);
-    for (int k = 0; k < steps; ++k) {
-      J += x.dot(d.Qd * x);
-      x = d.Ad * x;
-    }
-    return J;
-  }
+  Scalar feedback_cost(Scalar k3, const Matrix& K, Scalar duration, const Vector& x_init) const;
   /// The scenario's cost for one fixed gain K applied throughout (the LQR
   /// row): before = from x0 with k3 over [0, Ts]; after = from the reset state
   /// (x0, or the state at Ts if reset_state_at_damage is false) with k3' over
   /// [Ts, T_end].
-  CostSplit<Scalar> fixed_gain_costs(const Matrix& K) const {
-    CostSplit<Scalar> c;
-    c.before = feedback_cost(p_.k3, K, p_.Ts, p_.x0);
-    Vector x_ts = p_.x0;
-    if (!p_.reset_state_at_damage) {
-      const Matrix Acl = A(p_.k3) - B() * K;
-      x_ts = (Acl * p_.Ts).exp() * p_.x0;
-    }
-    c.after = feedback_cost(p_.k3_damaged, K, p_.T_end - p_.Ts, x_ts);
-    return c;
-  }
+  CostSplit<Scalar> fixed_gain_costs(const Matrix& K) const;
 
  private:
-  static void check_k3(Scalar k3) {
-    if (!(std::isfinite(static_cast<double>(k3)) && k3 >= Scalar(0)))
-      throw InvalidArgument("k3", "must be finite and >= 0");
-  }
+  static void check_k3(Scalar k3);
   OscillatorParameters<Scalar> p_;
 };
 
@@ -242,7 +147,16 @@ struct OscillatorThesisResults {
   const char* J_before = "not reported numerically; the LQR is best on [0, Ts) (Fig. 5.52)";
 };
 
-inline OscillatorThesisResults oscillator_thesis_results() { return {}; }
+OscillatorThesisResults oscillator_thesis_results();
 
+}  // namespace plants
+}  // namespace adastab
+
+#include "adastab/plants/damaged_oscillators_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace plants {
+extern template struct OscillatorParameters<double>;
+extern template class DamagedOscillators<double>;
 }  // namespace plants
 }  // namespace adastab
