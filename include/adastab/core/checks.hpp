@@ -67,6 +67,20 @@ void require_symmetric(const char* name, const Eigen::MatrixBase<Derived>& m,
     throw InvalidArgument(name, "must be symmetric (||M - M'||_F / ||M||_F exceeds tolerance)");
 }
 
+namespace detail {
+// The eigenvalue tests behind require_positive_semidefinite() and
+// require_positive_definite(), on the Scalar type (core/checks_impl.hpp; the
+// double instantiations are compiled once, in src/core/checks.cpp).
+template <typename Real>
+void check_positive_semidefinite(const char* name,
+                                 const Eigen::Ref<const Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>>& m,
+                                 Real rel_tol);
+template <typename Real>
+void check_positive_definite(const char* name,
+                             const Eigen::Ref<const Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>>& m,
+                             Real rel_tol);
+}  // namespace detail
+
 /// Throws unless the symmetric `m` is positive semidefinite: its smallest
 /// eigenvalue may be negative only by `rel_tol * ||m||_2` (roundoff).
 template <typename Derived>
@@ -75,18 +89,7 @@ void require_positive_semidefinite(
     typename Derived::RealScalar rel_tol =
         std::sqrt(std::numeric_limits<typename Derived::RealScalar>::epsilon())) {
   using Real = typename Derived::RealScalar;
-  using Mat = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
-  require_symmetric(name, m);
-  if (m.rows() == 0) return;
-  const Mat s = (m + m.transpose()) / Real(2);
-  Eigen::SelfAdjointEigenSolver<Mat> es(s, Eigen::EigenvaluesOnly);
-  const Real lmax = es.eigenvalues().cwiseAbs().maxCoeff();
-  if (es.eigenvalues().minCoeff() < -rel_tol * lmax) {
-    std::ostringstream msg;
-    msg << "must be positive semidefinite (smallest eigenvalue " << es.eigenvalues().minCoeff()
-        << ", largest magnitude " << lmax << ")";
-    throw InvalidArgument(name, msg.str());
-  }
+  detail::check_positive_semidefinite<Real>(name, m, rel_tol);
 }
 
 /// Throws unless the symmetric `m` is positive definite: its smallest
@@ -98,18 +101,7 @@ void require_positive_definite(
     typename Derived::RealScalar rel_tol =
         Eigen::NumTraits<typename Derived::RealScalar>::epsilon() * 100) {
   using Real = typename Derived::RealScalar;
-  using Mat = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
-  require_symmetric(name, m);
-  if (m.rows() == 0) throw DimensionError(name, "must not be empty");
-  const Mat s = (m + m.transpose()) / Real(2);
-  Eigen::SelfAdjointEigenSolver<Mat> es(s, Eigen::EigenvaluesOnly);
-  const Real lmax = es.eigenvalues().cwiseAbs().maxCoeff();
-  if (!(es.eigenvalues().minCoeff() > rel_tol * lmax)) {
-    std::ostringstream msg;
-    msg << "must be positive definite (smallest eigenvalue " << es.eigenvalues().minCoeff()
-        << ", largest " << lmax << ")";
-    throw InvalidArgument(name, msg.str());
-  }
+  detail::check_positive_definite<Real>(name, m, rel_tol);
 }
 
 /// Throws unless the scalar is finite and strictly positive.
@@ -119,4 +111,14 @@ void require_positive(const char* name, Real value) {
     throw InvalidArgument(name, "must be finite and > 0");
 }
 
+}  // namespace adastab
+
+#include "adastab/core/checks_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+namespace adastab {
+namespace detail {
+extern template void check_positive_semidefinite<double>(const char*, const Eigen::Ref<const Eigen::MatrixXd>&,
+                                                         double);
+extern template void check_positive_definite<double>(const char*, const Eigen::Ref<const Eigen::MatrixXd>&,
+                                                     double);
+}  // namespace detail
 }  // namespace adastab

@@ -112,79 +112,23 @@ Real resolve_tolerance(const std::optional<Real>& tol) {
   return t;
 }
 
-/// Eigenvalues of a real square matrix (no eigenvectors).
 template <typename Real>
-Eigen::Matrix<std::complex<Real>, Eigen::Dynamic, 1> eigenvalues(const RealMatrix<Real>& A) {
-  Eigen::EigenSolver<RealMatrix<Real>> es(A, /*computeEigenvectors=*/false);
-  if (es.info() != Eigen::Success)
-    throw NumericalError("eigenvalue computation (EigenSolver) did not converge");
-  return es.eigenvalues();
-}
+using RealMatrixRef = Eigen::Ref<const RealMatrix<Real>>;
+
+// The Scalar-typed kernels behind the public functions below (bodies in
+// linalg/checks_impl.hpp, double compiled in src/linalg/checks.cpp).
 
 /// PBH core: is rank [A - lambda I, B] = n for every eigenvalue that matters?
 /// `only_unstable` selects stabilisability (true) vs controllability (false).
 template <typename Real>
-bool pbh_full_rank(const RealMatrix<Real>& A_in, const RealMatrix<Real>& B_in, bool only_unstable,
-                   TimeDomain domain, Real tol) {
-  using Complex = std::complex<Real>;
-  const Eigen::Index n = A_in.rows(), m = B_in.cols();
-  // State balancing (powers of two, linalg/balance.hpp): rank [A - lambda I, B]
-  // and the eigenvalues are invariant under x = D x_b, but ||A||_F, which sets
-  // the margins below, is not. Unbalanced, a model in mixed units (the
-  // building of Sec. 5.2 with forces in N: ||Ad||_F = 2e7) would take every
-  // |lambda| >= 0.69 for marginal.
-  const Eigen::Matrix<Real, Eigen::Dynamic, 1> d = balance_state<Real>(A_in, B_in, RealMatrix<Real>::Zero(0, n));
-  const RealMatrix<Real> A = d.cwiseInverse().asDiagonal() * A_in * d.asDiagonal();
-  const RealMatrix<Real> B = d.cwiseInverse().asDiagonal() * B_in;
-  const Real normA = A.norm();
-  const Real normB = B.norm();
-  // Unit invariance: rank is unchanged by scaling B; scale it to ||A||_F.
-  RealMatrix<Real> Bs = B;
-  if (normB > Real(0)) Bs *= (normA > Real(0) ? normA : Real(1)) / normB;
-  const Real scale = std::max(normA, Bs.norm());
-  const Real threshold = tol * scale;
-  const Real margin = tol * std::max(Real(1), normA);
-
-  const auto lambdas = eigenvalues<Real>(A);
-  // Cheap certificate first: sigma_min^2 = lambda_min(M M^H), with
-  // M M^H = A A' - conj(lambda) A - lambda A' + |lambda|^2 I + Bs Bs' (the real
-  // products formed once, O(n^2) per eigenvalue, then a Hermitian eigenvalue
-  // solve). Its absolute error is bounded by delta (roundoff of the Gram
-  // matrix and of the symmetric eigensolver); when lambda_min - delta clears
-  // threshold^2 the rank is certainly full. Otherwise (a rank decision close
-  // to the threshold) the singular value is computed accurately by a complex
-  // JacobiSVD of M itself.
-  const RealMatrix<Real> AAt = A * A.transpose();
-  const RealMatrix<Real> BBt = Bs * Bs.transpose();
-  const RealMatrix<Real> AAtBBt = AAt + BBt;
-  const Real eps = std::numeric_limits<Real>::epsilon();
-  ComplexMatrix<Real> G(n, n);
-  ComplexMatrix<Real> M(n, n + m);
-  for (Eigen::Index i = 0; i < lambdas.size(); ++i) {
-    const Complex lambda = lambdas(i);
-    if (lambda.imag() < Real(0)) continue;  // conjugate pair: same singular values
-    if (only_unstable) {
-      const bool matters = domain == TimeDomain::Discrete ? std::abs(lambda) >= Real(1) - margin
-                                                          : lambda.real() >= -margin;
-      if (!matters) continue;
-    }
-    const Real size_bound = normA + std::abs(lambda) + Bs.norm();
-    const Real delta = Real(32) * Real(n + m) * eps * size_bound * size_bound;
-    G = AAtBBt.template cast<Complex>() - std::conj(lambda) * A.template cast<Complex>() -
-        lambda * A.transpose().template cast<Complex>();
-    G.diagonal().array() += Complex(std::norm(lambda), Real(0));
-    Eigen::SelfAdjointEigenSolver<ComplexMatrix<Real>> es(G, Eigen::EigenvaluesOnly);
-    if (es.info() == Eigen::Success && es.eigenvalues()(0) - delta > threshold * threshold) continue;
-
-    M.leftCols(n) = A.template cast<Complex>();
-    M.leftCols(n).diagonal().array() -= lambda;
-    M.rightCols(m) = Bs.template cast<Complex>();
-    Eigen::JacobiSVD<ComplexMatrix<Real>> svd(M);  // singular values only
-    const Real sigma_min = svd.singularValues()(n - 1);
-    if (!(sigma_min > threshold)) return false;
-  }
-  return true;
-}
+bool pbh_full_rank(const RealMatrixRef<Real>& A_in, const RealMatrixRef<Real>& B_in, bool only_unstable,
+                   TimeDomain domain, Real tol);
+/// spectral_radius() with its argument checks.
+template <typename Real>
+Real spectral_radius(const RealMatrixRef<Real>& A);
+/// gelfand_bound() with its argument checks.
+template <typename Real>
+Real gelfand_bound(const RealMatrixRef<Real>& A, int k, GelfandNorm norm);
 
 template <typename DerivedA, typename DerivedB>
 void check_pair_input(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase<DerivedB>& B,
@@ -216,8 +160,7 @@ typename DerivedA::RealScalar spectral_radius(const Eigen::MatrixBase<DerivedA>&
   using Real = typename DerivedA::RealScalar;
   static_assert(!Eigen::NumTraits<typename DerivedA::Scalar>::IsComplex,
                 "spectral_radius: real matrices only");
-  detail::check_square_finite("A", A);
-  return detail::eigenvalues<Real>(A).cwiseAbs().maxCoeff();
+  return detail::spectral_radius<Real>(A);
 }
 
 /// Gelfand bound ||A^k||^{1/k} >= rho(A), Eq. (3.68), k >= 1; converges to rho(A)
@@ -228,51 +171,9 @@ template <typename DerivedA>
 typename DerivedA::RealScalar gelfand_bound(const Eigen::MatrixBase<DerivedA>& A, int k,
                                             GelfandNorm norm = GelfandNorm::Spectral) {
   using Real = typename DerivedA::RealScalar;
-  using Matrix = detail::RealMatrix<Real>;
   static_assert(!Eigen::NumTraits<typename DerivedA::Scalar>::IsComplex,
                 "gelfand_bound: real matrices only");
-  detail::check_square_finite("A", A);
-  if (k < 1) throw InvalidArgument("k", "must be >= 1 (is " + std::to_string(k) + ")");
-
-  // Represent a power as exp(log_scale) * M with ||M||_F = 1 (or M = 0).
-  struct Scaled {
-    Matrix M;
-    Real log_scale;
-    bool zero;
-  };
-  auto normalise = [](Matrix M, Real log_scale) -> Scaled {
-    const Real f = M.norm();
-    if (!(f > Real(0))) return Scaled{std::move(M), Real(0), true};
-    M /= f;
-    return Scaled{std::move(M), log_scale + std::log(f), false};
-  };
-  auto multiply = [&](const Scaled& x, const Scaled& y) -> Scaled {
-    if (x.zero || y.zero) return Scaled{x.M, Real(0), true};
-    return normalise(x.M * y.M, x.log_scale + y.log_scale);
-  };
-
-  Scaled base = normalise(Matrix(A), Real(0));
-  if (base.zero) return Real(0);
-  Scaled result{Matrix(), Real(0), false};
-  bool have_result = false;
-  for (unsigned e = static_cast<unsigned>(k);;) {
-    if (e & 1u) {
-      result = have_result ? multiply(result, base) : base;
-      have_result = true;
-      if (result.zero) return Real(0);  // A^j = 0 exactly (nilpotent)
-    }
-    e >>= 1u;
-    if (e == 0u) break;
-    base = multiply(base, base);
-    if (base.zero) return Real(0);
-  }
-  Real unit_norm = Real(1);  // ||M||_F = 1 by construction
-  if (norm == GelfandNorm::Spectral) {
-    Eigen::JacobiSVD<Matrix> svd(result.M);
-    unit_norm = svd.singularValues()(0);
-  }
-  if (!(unit_norm > Real(0))) return Real(0);
-  return std::exp((result.log_scale + std::log(unit_norm)) / Real(k));
+  return detail::gelfand_bound<Real>(A, k, norm);
 }
 
 /// PBH stabilisability of (A, B), Eq. (3.37) (Discrete, default) or its
@@ -334,5 +235,17 @@ bool is_observable(const Eigen::MatrixBase<DerivedA>& A, const Eigen::MatrixBase
   return detail::pbh_full_rank<Real>(A.transpose(), C.transpose(), false, TimeDomain::Discrete, t);
 }
 
+}  // namespace linalg
+}  // namespace adastab
+
+#include "adastab/linalg/checks_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+namespace adastab {
+namespace linalg {
+namespace detail {
+extern template bool pbh_full_rank<double>(const RealMatrixRef<double>&, const RealMatrixRef<double>&, bool,
+                                           TimeDomain, double);
+extern template double spectral_radius<double>(const RealMatrixRef<double>&);
+extern template double gelfand_bound<double>(const RealMatrixRef<double>&, int, GelfandNorm);
+}  // namespace detail
 }  // namespace linalg
 }  // namespace adastab

@@ -35,19 +35,21 @@
 
 namespace adastab {
 namespace linalg {
+namespace detail {
+// The Scalar-typed solvers behind the public overloads below (argument checks
+// included; bodies in linalg/lyapunov_impl.hpp, double compiled in
+// src/linalg/lyapunov.cpp).
+template <typename Scalar>
+DenseMatrix<Scalar> solve_lyapunov(const RealSchurFactor<Scalar>& A, const MatrixRef<Scalar>& Q);
+template <typename Scalar>
+DenseMatrix<Scalar> solve_lyapunov(const MatrixRef<Scalar>& A, const MatrixRef<Scalar>& Q);
+}  // namespace detail
 
 /// Solves A' X + X A + Q = 0 reusing the Schur form of A.
 template <typename Scalar, typename DQ>
 detail::DenseMatrix<Scalar> solve_lyapunov(const RealSchurFactor<Scalar>& A, const Eigen::MatrixBase<DQ>& Q) {
   static_assert(std::is_same<typename DQ::Scalar, Scalar>::value, "Q must have the factor's Scalar");
-  require_finite("Q", Q);
-  require_size("Q", Q, A.size(), A.size());
-  require_symmetric("Q", Q);
-  static const detail::EquationInfo info{"A", "A' X + X A + Q = 0", "A", "A"};
-  const RealSchurFactor<Scalar> At = A.transposed();
-  detail::DenseMatrix<Scalar> X =
-      detail::bartels_stewart(At, A, -Q, detail::SpectrumCondition::sum_zero, info);
-  return (X + X.transpose()) / Scalar(2);
+  return detail::solve_lyapunov<Scalar>(A, Q);
 }
 
 /// Solves A' X + X A + Q = 0.
@@ -56,14 +58,18 @@ detail::DenseMatrix<typename DA::Scalar> solve_lyapunov(const Eigen::MatrixBase<
                                                         const Eigen::MatrixBase<DQ>& Q) {
   using Scalar = typename DA::Scalar;
   static_assert(std::is_same<typename DQ::Scalar, Scalar>::value, "A and Q must have the same Scalar");
-  require_finite("A", A);
-  require_square("A", A);
-  require_finite("Q", Q);
-  require_size("Q", Q, A.rows(), A.rows());
-  require_symmetric("Q", Q);  // before the O(n^3) factorisation
-  const RealSchurFactor<Scalar> fa(A, "A");
-  return solve_lyapunov(fa, Q);
+  return detail::solve_lyapunov<Scalar>(A, Q);
 }
 
+}  // namespace linalg
+}  // namespace adastab
+
+#include "adastab/linalg/lyapunov_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+namespace adastab {
+namespace linalg {
+namespace detail {
+extern template DenseMatrix<double> solve_lyapunov<double>(const RealSchurFactor<double>&, const MatrixRef<double>&);
+extern template DenseMatrix<double> solve_lyapunov<double>(const MatrixRef<double>&, const MatrixRef<double>&);
+}  // namespace detail
 }  // namespace linalg
 }  // namespace adastab

@@ -65,242 +65,9 @@ struct EquationInfo {
 
 enum class SpectrumCondition { sum_zero, product_one };
 
-template <typename Scalar>
-std::string format_eigenvalue(const std::complex<Scalar>& z) {
-  std::ostringstream s;
-  s.precision(6);
-  s << static_cast<double>(z.real());
-  if (z.imag() != Scalar(0))
-    s << (z.imag() < Scalar(0) ? " - " : " + ") << static_cast<double>(std::abs(z.imag())) << "i";
-  return s.str();
-}
-
-[[noreturn]] inline void throw_singular(const EquationInfo& info, const std::string& why) {
-  throw NotWellPosedError(info.argument,
-                          std::string("invalid: ") + info.equation + " has no unique solution (" + why + ")");
-}
-
-/// Rejects a singular equation from the eigenvalues: the sweep itself would
-/// only see it as a small pivot, which is a weaker test and a worse message.
-template <typename Scalar>
-void check_spectra(const RealSchurFactor<Scalar>& fa, const RealSchurFactor<Scalar>& fb,
-                   SpectrumCondition cond, const EquationInfo& info) {
-  using std::norm;
-  const Scalar eps = std::numeric_limits<Scalar>::epsilon();
-  const Scalar c = Scalar(100) * eps;
-  // Scale first, then compare squared moduli: no hypot in the O(nm) loop and
-  // no overflow of the squares.
-  const Scalar scale = cond == SpectrumCondition::sum_zero ? fa.norm() + fb.norm()
-                                                           : Scalar(1) + fa.norm() * fb.norm();
-  const auto& la = fa.eigenvalues();
-  const auto& lb = fb.eigenvalues();
-  if (!(scale > Scalar(0))) {
-    throw_singular(info, std::string("the eigenvalues of ") + info.name_a + " and " + info.name_b +
-                             " are all zero, so they sum to 0");
-  }
-  const Scalar inv = Scalar(1) / scale;
-  const Scalar lim = c * c;
-  for (Eigen::Index j = 0; j < lb.size(); ++j) {
-    for (Eigen::Index i = 0; i < la.size(); ++i) {
-      const std::complex<Scalar> z = cond == SpectrumCondition::sum_zero
-                                         ? (la(i) + lb(j)) * inv
-                                         : (std::complex<Scalar>(Scalar(1)) - la(i) * lb(j)) * inv;
-      if (norm(z) <= lim) {
-        std::ostringstream why;
-        why.precision(3);
-        why << "eigenvalue " << format_eigenvalue(la(i)) << " of " << info.name_a << " and eigenvalue "
-            << format_eigenvalue(lb(j)) << " of " << info.name_b
-            << (cond == SpectrumCondition::sum_zero ? " sum to ~0: |lambda + mu| = "
-                                                    : " have product ~1: |1 - lambda mu| = ")
-            << static_cast<double>(std::abs(z) * scale)
-            << " <= tolerance " << static_cast<double>(c * scale);
-        throw_singular(info, why.str());
-      }
-    }
-  }
-}
-
-/// Solves the k x k system M x = b (k <= 4) in place by LU with partial
-/// pivoting; b is overwritten by x. Returns false when a pivot is <= tiny.
-template <typename Scalar>
-bool small_lu_solve(Scalar (&M)[4][4], Scalar (&b)[4], int k, Scalar tiny) {
-  using std::abs;
-  for (int c = 0; c < k; ++c) {
-    int piv = c;
-    Scalar best = abs(M[c][c]);
-    for (int r = c + 1; r < k; ++r) {
-      if (abs(M[r][c]) > best) {
-        best = abs(M[r][c]);
-        piv = r;
-      }
-    }
-    if (!(best > tiny)) return false;
-    if (piv != c) {
-      for (int cc = c; cc < k; ++cc) std::swap(M[c][cc], M[piv][cc]);
-      std::swap(b[c], b[piv]);
-    }
-    for (int r = c + 1; r < k; ++r) {
-      const Scalar f = M[r][c] / M[c][c];
-      for (int cc = c + 1; cc < k; ++cc) M[r][cc] -= f * M[c][cc];
-      b[r] -= f * b[c];
-    }
-  }
-  for (int c = k - 1; c >= 0; --c) {
-    Scalar s = b[c];
-    for (int cc = c + 1; cc < k; ++cc) s -= M[c][cc] * b[cc];
-    b[c] = s / M[c][c];
-  }
-  return true;
-}
-
-template <typename Derived>
-typename Derived::Scalar max_abs(const Eigen::MatrixBase<Derived>& m) {
-  return m.cwiseAbs().maxCoeff();
-}
-
-/// Solves the diagonal block system for one p x w block Y (p, w in {1, 2}):
-///   sum-form:   S11 Y + Y T11 = R        ((I_w (x) S11 + T11' (x) I_p) vec Y = vec R)
-///   stein-form: Y - S11 Y T11 = R        ((I - T11' (x) S11) vec Y = vec R)
-/// R is read from and Y written to the block `Rb`.
-template <typename Scalar, typename BlockS, typename BlockT, typename BlockR>
-void solve_diagonal_block(const BlockS& S11, const BlockT& T11, BlockR&& Rb, int p, int w,
-                          SpectrumCondition cond, const EquationInfo& info) {
-  const Scalar eps = std::numeric_limits<Scalar>::epsilon();
-  const bool stein = cond == SpectrumCondition::product_one;
-  const Scalar sa = max_abs(S11), sb = max_abs(T11);
-  const Scalar tiny = Scalar(4) * eps * (stein ? Scalar(1) + sa * sb : sa + sb);
-  Scalar M[4][4];
-  Scalar b[4];
-  const int k = p * w;
-  for (int c = 0; c < w; ++c) {
-    for (int r = 0; r < p; ++r) {
-      const int row = r + p * c;
-      b[row] = Rb(r, c);
-      for (int c2 = 0; c2 < w; ++c2) {
-        for (int r2 = 0; r2 < p; ++r2) {
-          const int col = r2 + p * c2;
-          Scalar v;
-          if (stein) {
-            v = (r == r2 && c == c2 ? Scalar(1) : Scalar(0)) - T11(c2, c) * S11(r, r2);
-          } else {
-            v = (c == c2 ? S11(r, r2) : Scalar(0)) + (r == r2 ? T11(c2, c) : Scalar(0));
-          }
-          M[row][col] = v;
-        }
-      }
-    }
-  }
-  if (!small_lu_solve(M, b, k, tiny))
-    throw_singular(info, std::string("a diagonal block system is numerically singular: eigenvalues of ") +
-                             info.name_a + " and " + info.name_b +
-                             (stein ? " have product ~1" : " sum to ~0"));
-  for (int c = 0; c < w; ++c)
-    for (int r = 0; r < p; ++r) Rb(r, c) = b[r + p * c];
-}
-
-/// Quasi-triangular kernel: overwrites C by the solution Y of S Y + Y T = C,
-/// S = fa.T() (n x n), T = fb.T() (m x m).
-template <typename Scalar>
-void quasi_triangular_sylvester(const RealSchurFactor<Scalar>& fa, const RealSchurFactor<Scalar>& fb,
-                                DenseMatrix<Scalar>& C, const EquationInfo& info) {
-  const DenseMatrix<Scalar>& S = fa.T();
-  const DenseMatrix<Scalar>& T = fb.T();
-  const Eigen::Index nba = fa.block_count();
-  for (Eigen::Index kb = 0; kb < fb.block_count(); ++kb) {
-    const Eigen::Index j = fb.block_start(kb);
-    const int w = static_cast<int>(fb.block_size(kb));
-    // Move the already solved columns to the right-hand side: C_j -= Y_{<j} T_{<j,j}.
-    if (j > 0) {
-      if (w == 1)
-        C.col(j).noalias() -= C.leftCols(j) * T.col(j).head(j);
-      else
-        C.middleCols(j, 2).noalias() -= C.leftCols(j) * T.block(0, j, j, 2);
-    }
-    const auto Tjj = T.block(j, j, w, w);
-    for (Eigen::Index ka = nba - 1; ka >= 0; --ka) {
-      const Eigen::Index i = fa.block_start(ka);
-      const int p = static_cast<int>(fa.block_size(ka));
-      if (p == 1 && w == 1) {
-        const Scalar d = S(i, i) + T(j, j);
-        using std::abs;
-        const Scalar tiny = Scalar(4) * std::numeric_limits<Scalar>::epsilon() *
-                            (abs(S(i, i)) + abs(T(j, j)));
-        if (!(abs(d) > tiny))
-          throw_singular(info, std::string("a diagonal block system is numerically singular: "
-                                           "eigenvalues of ") +
-                                   info.name_a + " and " + info.name_b + " sum to ~0");
-        C(i, j) /= d;
-      } else {
-        solve_diagonal_block<Scalar>(S.block(i, i, p, p), Tjj, C.block(i, j, p, w), p, w,
-                                     SpectrumCondition::sum_zero, info);
-      }
-      // Eliminate the new block from the rows above: contiguous axpys.
-      if (i > 0) {
-        for (int c = 0; c < w; ++c)
-          for (int r = 0; r < p; ++r) C.col(j + c).head(i) -= C(i + r, j + c) * S.col(i + r).head(i);
-      }
-    }
-  }
-}
-
-/// Quasi-triangular kernel: overwrites C by the solution Y of Y - S Y T = C.
-template <typename Scalar>
-void quasi_triangular_stein_sylvester(const RealSchurFactor<Scalar>& fa,
-                                      const RealSchurFactor<Scalar>& fb, DenseMatrix<Scalar>& C,
-                                      const EquationInfo& info) {
-  const DenseMatrix<Scalar>& S = fa.T();
-  const DenseMatrix<Scalar>& T = fb.T();
-  const Eigen::Index n = S.rows();
-  const Eigen::Index nba = fa.block_count();
-  DenseMatrix<Scalar> Z(n, 2);
-  for (Eigen::Index kb = 0; kb < fb.block_count(); ++kb) {
-    const Eigen::Index j = fb.block_start(kb);
-    const int w = static_cast<int>(fb.block_size(kb));
-    // (Y T)_j = Y_{<j} T_{<j,j} + Y_j T_jj, so C_j += S (Y_{<j} T_{<j,j}).
-    if (j > 0) {
-      auto Zw = Z.leftCols(w);
-      Zw.noalias() = C.leftCols(j) * T.block(0, j, j, w);
-      C.middleCols(j, w).noalias() += S.template triangularView<Eigen::Upper>() * Zw;
-      for (Eigen::Index ka = 0; ka < nba; ++ka) {
-        if (fa.block_size(ka) == 2) {
-          const Eigen::Index s = fa.block_start(ka);
-          for (int c = 0; c < w; ++c) C(s + 1, j + c) += S(s + 1, s) * Zw(s, c);
-        }
-      }
-    }
-    const auto Tjj = T.block(j, j, w, w);
-    for (Eigen::Index ka = nba - 1; ka >= 0; --ka) {
-      const Eigen::Index i = fa.block_start(ka);
-      const int p = static_cast<int>(fa.block_size(ka));
-      if (p == 1 && w == 1) {
-        using std::abs;
-        const Scalar st = S(i, i) * T(j, j);
-        const Scalar d = Scalar(1) - st;
-        const Scalar tiny = Scalar(4) * std::numeric_limits<Scalar>::epsilon() * (Scalar(1) + abs(st));
-        if (!(abs(d) > tiny))
-          throw_singular(info, std::string("a diagonal block system is numerically singular: "
-                                           "eigenvalues of ") +
-                                   info.name_a + " and " + info.name_b + " have product ~1");
-        C(i, j) /= d;
-      } else {
-        solve_diagonal_block<Scalar>(S.block(i, i, p, p), Tjj, C.block(i, j, p, w), p, w,
-                                     SpectrumCondition::product_one, info);
-      }
-      if (i > 0) {
-        // Rows above see S_{<i,i} (Y_ij T_jj): form the p x w product once.
-        Scalar W[2][2];
-        for (int r = 0; r < p; ++r)
-          for (int c = 0; c < w; ++c) {
-            Scalar s = Scalar(0);
-            for (int q = 0; q < w; ++q) s += C(i + r, j + q) * T(j + q, j + c);
-            W[r][c] = s;
-          }
-        for (int c = 0; c < w; ++c)
-          for (int r = 0; r < p; ++r) C.col(j + c).head(i) += W[r][c] * S.col(i + r).head(i);
-      }
-    }
-  }
-}
+[[noreturn]] void throw_singular(const EquationInfo& info, const std::string& why);
+const EquationInfo& sylvester_info();
+const EquationInfo& stein_sylvester_info();
 
 template <typename DA, typename DB, typename DC>
 void check_same_scalar() {
@@ -309,28 +76,37 @@ void check_same_scalar() {
                 "adastab::linalg: all operands must have the same Scalar type");
 }
 
-/// X = U_A Y U_B' where Y solves the quasi-triangular equation for U_A' C U_B.
-template <typename Scalar, typename DC>
-DenseMatrix<Scalar> bartels_stewart(const RealSchurFactor<Scalar>& fa, const RealSchurFactor<Scalar>& fb,
-                                    const Eigen::MatrixBase<DC>& C, SpectrumCondition cond,
-                                    const EquationInfo& info) {
-  check_spectra(fa, fb, cond, info);
-  DenseMatrix<Scalar> Y = (fa.U().transpose() * C) * fb.U();
-  if (cond == SpectrumCondition::sum_zero)
-    quasi_triangular_sylvester(fa, fb, Y, info);
-  else
-    quasi_triangular_stein_sylvester(fa, fb, Y, info);
-  return (fa.U() * Y) * fb.U().transpose();
-}
+template <typename Scalar>
+using MatrixRef = Eigen::Ref<const DenseMatrix<Scalar>>;
 
-inline const EquationInfo& sylvester_info() {
-  static const EquationInfo info{"A and B", "A X + X B = C", "A", "B"};
-  return info;
-}
-inline const EquationInfo& stein_sylvester_info() {
-  static const EquationInfo info{"A and B", "X - A X B = C", "A", "B"};
-  return info;
-}
+// The Scalar-typed solvers behind the public overloads below (argument checks
+// included; bodies in linalg/sylvester_impl.hpp, double compiled in
+// src/linalg/sylvester.cpp). Overloaded on which operands are given as a
+// RealSchurFactor.
+template <typename Scalar>
+DenseMatrix<Scalar> solve_sylvester(const RealSchurFactor<Scalar>& A, const RealSchurFactor<Scalar>& B,
+                                    const MatrixRef<Scalar>& C);
+template <typename Scalar>
+DenseMatrix<Scalar> solve_sylvester(const RealSchurFactor<Scalar>& A, const MatrixRef<Scalar>& B,
+                                    const MatrixRef<Scalar>& C);
+template <typename Scalar>
+DenseMatrix<Scalar> solve_sylvester(const MatrixRef<Scalar>& A, const RealSchurFactor<Scalar>& B,
+                                    const MatrixRef<Scalar>& C);
+template <typename Scalar>
+DenseMatrix<Scalar> solve_sylvester(const MatrixRef<Scalar>& A, const MatrixRef<Scalar>& B,
+                                    const MatrixRef<Scalar>& C);
+template <typename Scalar>
+DenseMatrix<Scalar> solve_stein_sylvester(const RealSchurFactor<Scalar>& A, const RealSchurFactor<Scalar>& B,
+                                          const MatrixRef<Scalar>& C);
+template <typename Scalar>
+DenseMatrix<Scalar> solve_stein_sylvester(const RealSchurFactor<Scalar>& A, const MatrixRef<Scalar>& B,
+                                          const MatrixRef<Scalar>& C);
+template <typename Scalar>
+DenseMatrix<Scalar> solve_stein_sylvester(const MatrixRef<Scalar>& A, const RealSchurFactor<Scalar>& B,
+                                          const MatrixRef<Scalar>& C);
+template <typename Scalar>
+DenseMatrix<Scalar> solve_stein_sylvester(const MatrixRef<Scalar>& A, const MatrixRef<Scalar>& B,
+                                          const MatrixRef<Scalar>& C);
 
 }  // namespace detail
 
@@ -343,9 +119,7 @@ template <typename Scalar, typename DC>
 detail::DenseMatrix<Scalar> solve_sylvester(const RealSchurFactor<Scalar>& A, const RealSchurFactor<Scalar>& B,
                                             const Eigen::MatrixBase<DC>& C) {
   static_assert(std::is_same<typename DC::Scalar, Scalar>::value, "C must have the factors' Scalar");
-  require_finite("C", C);
-  require_size("C", C, A.size(), B.size());
-  return detail::bartels_stewart(A, B, C, detail::SpectrumCondition::sum_zero, detail::sylvester_info());
+  return detail::solve_sylvester<Scalar>(A, B, C);
 }
 
 /// Solves A X + X B = C reusing the Schur form of A.
@@ -353,12 +127,7 @@ template <typename Scalar, typename DB, typename DC>
 detail::DenseMatrix<Scalar> solve_sylvester(const RealSchurFactor<Scalar>& A, const Eigen::MatrixBase<DB>& B,
                                             const Eigen::MatrixBase<DC>& C) {
   static_assert(std::is_same<typename DB::Scalar, Scalar>::value, "B must have the factor's Scalar");
-  require_finite("B", B);
-  require_square("B", B);
-  require_finite("C", C);
-  require_size("C", C, A.size(), B.rows());
-  const RealSchurFactor<Scalar> fb(B, "B");
-  return detail::bartels_stewart(A, fb, C, detail::SpectrumCondition::sum_zero, detail::sylvester_info());
+  return detail::solve_sylvester<Scalar>(A, B, C);
 }
 
 /// Solves A X + X B = C reusing the Schur form of B.
@@ -366,12 +135,7 @@ template <typename Scalar, typename DA, typename DC>
 detail::DenseMatrix<Scalar> solve_sylvester(const Eigen::MatrixBase<DA>& A, const RealSchurFactor<Scalar>& B,
                                             const Eigen::MatrixBase<DC>& C) {
   static_assert(std::is_same<typename DA::Scalar, Scalar>::value, "A must have the factor's Scalar");
-  require_finite("A", A);
-  require_square("A", A);
-  require_finite("C", C);
-  require_size("C", C, A.rows(), B.size());
-  const RealSchurFactor<Scalar> fa(A, "A");
-  return detail::bartels_stewart(fa, B, C, detail::SpectrumCondition::sum_zero, detail::sylvester_info());
+  return detail::solve_sylvester<Scalar>(A, B, C);
 }
 
 /// Solves A X + X B = C (A n x n, B m x m, C n x m).
@@ -380,16 +144,7 @@ detail::DenseMatrix<typename DA::Scalar> solve_sylvester(const Eigen::MatrixBase
                                                          const Eigen::MatrixBase<DB>& B,
                                                          const Eigen::MatrixBase<DC>& C) {
   detail::check_same_scalar<DA, DB, DC>();
-  using Scalar = typename DA::Scalar;
-  require_finite("A", A);
-  require_square("A", A);
-  require_finite("B", B);
-  require_square("B", B);
-  require_finite("C", C);
-  require_size("C", C, A.rows(), B.rows());
-  const RealSchurFactor<Scalar> fa(A, "A");
-  const RealSchurFactor<Scalar> fb(B, "B");
-  return detail::bartels_stewart(fa, fb, C, detail::SpectrumCondition::sum_zero, detail::sylvester_info());
+  return detail::solve_sylvester<typename DA::Scalar>(A, B, C);
 }
 
 // ---------------------------------------------------------------------------
@@ -402,10 +157,7 @@ detail::DenseMatrix<Scalar> solve_stein_sylvester(const RealSchurFactor<Scalar>&
                                                   const RealSchurFactor<Scalar>& B,
                                                   const Eigen::MatrixBase<DC>& C) {
   static_assert(std::is_same<typename DC::Scalar, Scalar>::value, "C must have the factors' Scalar");
-  require_finite("C", C);
-  require_size("C", C, A.size(), B.size());
-  return detail::bartels_stewart(A, B, C, detail::SpectrumCondition::product_one,
-                                 detail::stein_sylvester_info());
+  return detail::solve_stein_sylvester<Scalar>(A, B, C);
 }
 
 /// Solves X - A X B = C reusing the Schur form of A.
@@ -414,13 +166,7 @@ detail::DenseMatrix<Scalar> solve_stein_sylvester(const RealSchurFactor<Scalar>&
                                                   const Eigen::MatrixBase<DB>& B,
                                                   const Eigen::MatrixBase<DC>& C) {
   static_assert(std::is_same<typename DB::Scalar, Scalar>::value, "B must have the factor's Scalar");
-  require_finite("B", B);
-  require_square("B", B);
-  require_finite("C", C);
-  require_size("C", C, A.size(), B.rows());
-  const RealSchurFactor<Scalar> fb(B, "B");
-  return detail::bartels_stewart(A, fb, C, detail::SpectrumCondition::product_one,
-                                 detail::stein_sylvester_info());
+  return detail::solve_stein_sylvester<Scalar>(A, B, C);
 }
 
 /// Solves X - A X B = C reusing the Schur form of B.
@@ -429,13 +175,7 @@ detail::DenseMatrix<Scalar> solve_stein_sylvester(const Eigen::MatrixBase<DA>& A
                                                   const RealSchurFactor<Scalar>& B,
                                                   const Eigen::MatrixBase<DC>& C) {
   static_assert(std::is_same<typename DA::Scalar, Scalar>::value, "A must have the factor's Scalar");
-  require_finite("A", A);
-  require_square("A", A);
-  require_finite("C", C);
-  require_size("C", C, A.rows(), B.size());
-  const RealSchurFactor<Scalar> fa(A, "A");
-  return detail::bartels_stewart(fa, B, C, detail::SpectrumCondition::product_one,
-                                 detail::stein_sylvester_info());
+  return detail::solve_stein_sylvester<Scalar>(A, B, C);
 }
 
 /// Solves X - A X B = C (A n x n, B m x m, C n x m).
@@ -444,18 +184,34 @@ detail::DenseMatrix<typename DA::Scalar> solve_stein_sylvester(const Eigen::Matr
                                                                const Eigen::MatrixBase<DB>& B,
                                                                const Eigen::MatrixBase<DC>& C) {
   detail::check_same_scalar<DA, DB, DC>();
-  using Scalar = typename DA::Scalar;
-  require_finite("A", A);
-  require_square("A", A);
-  require_finite("B", B);
-  require_square("B", B);
-  require_finite("C", C);
-  require_size("C", C, A.rows(), B.rows());
-  const RealSchurFactor<Scalar> fa(A, "A");
-  const RealSchurFactor<Scalar> fb(B, "B");
-  return detail::bartels_stewart(fa, fb, C, detail::SpectrumCondition::product_one,
-                                 detail::stein_sylvester_info());
+  return detail::solve_stein_sylvester<typename DA::Scalar>(A, B, C);
 }
 
+}  // namespace linalg
+}  // namespace adastab
+
+#include "adastab/linalg/sylvester_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+namespace adastab {
+namespace linalg {
+namespace detail {
+using RealSchurD = RealSchurFactor<double>;
+extern template DenseMatrix<double> solve_sylvester<double>(const RealSchurD&, const RealSchurD&,
+                                                            const MatrixRef<double>&);
+extern template DenseMatrix<double> solve_sylvester<double>(const RealSchurD&, const MatrixRef<double>&,
+                                                            const MatrixRef<double>&);
+extern template DenseMatrix<double> solve_sylvester<double>(const MatrixRef<double>&, const RealSchurD&,
+                                                            const MatrixRef<double>&);
+extern template DenseMatrix<double> solve_sylvester<double>(const MatrixRef<double>&, const MatrixRef<double>&,
+                                                            const MatrixRef<double>&);
+extern template DenseMatrix<double> solve_stein_sylvester<double>(const RealSchurD&, const RealSchurD&,
+                                                                  const MatrixRef<double>&);
+extern template DenseMatrix<double> solve_stein_sylvester<double>(const RealSchurD&, const MatrixRef<double>&,
+                                                                  const MatrixRef<double>&);
+extern template DenseMatrix<double> solve_stein_sylvester<double>(const MatrixRef<double>&, const RealSchurD&,
+                                                                  const MatrixRef<double>&);
+extern template DenseMatrix<double> solve_stein_sylvester<double>(const MatrixRef<double>&,
+                                                                  const MatrixRef<double>&,
+                                                                  const MatrixRef<double>&);
+}  // namespace detail
 }  // namespace linalg
 }  // namespace adastab
