@@ -50,19 +50,7 @@ enum class FallbackReason {
 };
 
 /// Human-readable name of a FallbackReason (static storage, no allocation).
-inline const char* to_string(FallbackReason r) noexcept {
-  switch (r) {
-    case FallbackReason::None: return "none";
-    case FallbackReason::IdentificationNotReady: return "identification not ready";
-    case FallbackReason::NoDisturbanceModel: return "no disturbance model";
-    case FallbackReason::SolverFailed: return "solver failed";
-    case FallbackReason::NonFiniteInput: return "non-finite input";
-    case FallbackReason::NonFiniteControl: return "non-finite control";
-    case FallbackReason::ExcitationTooLow: return "excitation too low";
-    case FallbackReason::AssumptionViolated: return "assumption violated";
-  }
-  return "unknown";
-}
+const char* to_string(FallbackReason r) noexcept;
 
 /// One sampling instant's measurements. Views, not copies: the referenced
 /// vectors must outlive the update() call. Pass contiguous vectors (VectorX,
@@ -144,58 +132,10 @@ class AdaptiveController {
   /// Computes the control for this sampling instant; the returned reference
   /// stays valid until the next update()/reset().
   /// @throws DimensionError when a vector of `in` has the wrong size.
-  const Vector& update(const Input& in) {
-    const auto start = std::chrono::steady_clock::now();
-    check_sizes(in);
-    diag_.fallback_active = false;
-    diag_.fallback_reason = FallbackReason::None;
-    diag_.saturated = false;
-    const bool finite = std::isfinite(static_cast<double>(in.time)) && in.state.allFinite() &&
-                        in.disturbance.allFinite() && in.parameters.allFinite() &&
-                        in.measurement.allFinite();
-    if (!finite) {
-      // No law can be evaluated on a NaN state: hold the last control. Before
-      // any control was computed there is none to hold: the defined fallback
-      // law (e.g. a passive u0 inside the box, where 0 may lie outside it).
-      set_fallback(FallbackReason::NonFiniteInput);
-      if (has_control_) {
-        u_ = u_last_;
-      } else {
-        fallback_control(in, u_);
-        if (!u_.allFinite()) u_.setZero();
-      }
-    } else {
-      compute_control(in, u_);
-      if (!u_.allFinite()) {
-        set_fallback(FallbackReason::NonFiniteControl);
-        fallback_control(in, u_);
-        if (!u_.allFinite()) u_.setZero();
-      }
-    }
-    apply_saturation();
-    u_last_ = u_;
-    has_control_ = true;
-    ++diag_.updates;
-    if (diag_.fallback_active) ++diag_.fallback_count;
-    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    diag_.last_update_seconds = dt;
-    if (dt > diag_.worst_update_seconds) diag_.worst_update_seconds = dt;
-    return u_;
-  }
+  const Vector& update(const Input& in);
 
   /// Returns the controller to its state after construction.
-  void reset() {
-    u_.setZero();
-    u_last_.setZero();
-    has_control_ = false;
-    diag_.updates = 0;
-    diag_.fallback_count = 0;
-    diag_.fallback_active = false;
-    diag_.fallback_reason = FallbackReason::None;
-    diag_.worst_update_seconds = 0;
-    diag_.last_update_seconds = 0;
-    do_reset();
-  }
+  void reset();
 
   const Diagnostics& diagnostics() const noexcept { return diag_; }
   /// The control returned by the last update().
@@ -204,24 +144,11 @@ class AdaptiveController {
   /// Box limits lower <= u <= upper applied to every control (componentwise).
   /// @throws DimensionError on wrong sizes, InvalidArgument when lower > upper
   /// or an entry is NaN.
-  void set_saturation(const Eigen::Ref<const Vector>& lower, const Eigen::Ref<const Vector>& upper) {
-    require_size("lower", lower, m_, 1);
-    require_size("upper", upper, m_, 1);
-    if (lower.hasNaN()) throw InvalidArgument("lower", "must not contain NaN");
-    if (upper.hasNaN()) throw InvalidArgument("upper", "must not contain NaN");
-    if ((lower.array() > upper.array()).any()) throw InvalidArgument("lower", "must be <= upper componentwise");
-    lower_ = lower;
-    upper_ = upper;
-    saturate_ = true;
-  }
+  void set_saturation(const Eigen::Ref<const Vector>& lower, const Eigen::Ref<const Vector>& upper);
   void clear_saturation() noexcept { saturate_ = false; }
 
  protected:
-  AdaptiveController(Eigen::Index n, Eigen::Index m, Eigen::Index n_disturbances, Eigen::Index n_parameters)
-      : n_(n), m_(m), nd_(n_disturbances), np_(n_parameters),
-        u_(Vector::Zero(m)), u_last_(Vector::Zero(m)) {
-    diag_.state_gain = Matrix::Zero(m, n);
-  }
+  AdaptiveController(Eigen::Index n, Eigen::Index m, Eigen::Index n_disturbances, Eigen::Index n_parameters);
 
   /// The nominal law: write u (size m). May call set_fallback() and write the
   /// fallback law instead. Must not allocate after construction.
@@ -232,7 +159,7 @@ class AdaptiveController {
   /// The defined safe law (plant LQR, passive u0*, K0, ...).
   virtual void fallback_control(const Input& in, Eigen::Ref<Vector> u) = 0;
   /// Controller-specific part of reset().
-  virtual void do_reset() {}
+  virtual void do_reset();
 
   void set_fallback(FallbackReason r) noexcept {
     diag_.fallback_active = true;
@@ -242,20 +169,8 @@ class AdaptiveController {
   const Vector& last_control() const noexcept { return u_last_; }
 
  private:
-  void check_sizes(const Input& in) const {
-    require_size("in.state", in.state, n_, 1);
-    require_size("in.disturbance", in.disturbance, nd_, 1);
-    require_size("in.parameters", in.parameters, np_, 1);
-    require_size("in.measurement", in.measurement, ny_, 1);
-  }
-  void apply_saturation() noexcept {
-    if (!saturate_) return;
-    for (Eigen::Index j = 0; j < m_; ++j) {
-      const Scalar c = std::min(std::max(u_(j), lower_(j)), upper_(j));
-      if (c != u_(j)) diag_.saturated = true;
-      u_(j) = c;
-    }
-  }
+  void check_sizes(const Input& in) const;
+  void apply_saturation() noexcept;
 
   Eigen::Index n_, m_, nd_, np_, ny_ = 0;
   Vector u_, u_last_;
@@ -266,3 +181,6 @@ class AdaptiveController {
 };
 
 }  // namespace adastab
+
+#include "adastab/control/adaptive_controller_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+namespace adastab { extern template class AdaptiveController<double>; }

@@ -1,0 +1,23 @@
+// The double instantiation of AdaptiveController (declared extern template in
+// the header) and the double-only helpers of adaptive_controller.hpp.
+#include "adastab/control/adaptive_controller.hpp"
+
+namespace adastab {
+
+const char* to_string(FallbackReason r) noexcept {
+  switch (r) {
+    case FallbackReason::None: return "none";
+    case FallbackReason::IdentificationNotReady: return "identification not ready";
+    case FallbackReason::NoDisturbanceModel: return "no disturbance model";
+    case FallbackReason::SolverFailed: return "solver failed";
+    case FallbackReason::NonFiniteInput: return "non-finite input";
+    case FallbackReason::NonFiniteControl: return "non-finite control";
+    case FallbackReason::ExcitationTooLow: return "excitation too low";
+    case FallbackReason::AssumptionViolated: return "assumption violated";
+  }
+  return "unknown";
+}
+
+template class AdaptiveController<double>;
+
+}  // namespace adastab
