@@ -106,48 +106,36 @@ struct NoiseCovariances {
   Matrix G, W, V;
 };
 
+namespace detail {
+/// The implementations behind drill_string_covariances / full_state_model on
+/// the Scalar type (estimate/kalman_impl.hpp; the double instantiations are
+/// compiled once, in src/estimate/kalman.cpp). Same preconditions and results.
+template <typename Scalar>
+NoiseCovariances<Scalar> drill_string_covariances(
+    const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& Bzd, Eigen::Index ny);
+template <typename Scalar>
+KalmanModel<Scalar> full_state_model(const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& Ad,
+                                     const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& Bd,
+                                     const NoiseCovariances<Scalar>& noise);
+}  // namespace detail
+
 /// Sec. 5.1, Eqs. (5.23), (5.25), (5.29): the process noise enters through the
 /// disturbance (friction) input, G = B_zD, W = 1 per channel; V = 5.5 I_ny.
 template <typename DB>
 NoiseCovariances<typename DB::Scalar> drill_string_covariances(const Eigen::MatrixBase<DB>& Bzd,
                                                                Eigen::Index ny) {
-  using Scalar = typename DB::Scalar;
-  using Matrix = typename NoiseCovariances<Scalar>::Matrix;
-  if (ny < 1) throw DimensionError("ny", "must be >= 1");
-  NoiseCovariances<Scalar> c;
-  c.G = Bzd;
-  c.W = Matrix::Identity(Bzd.cols(), Bzd.cols());
-  c.V = Scalar(5.5) * Matrix::Identity(ny, ny);
-  return c;
+  return detail::drill_string_covariances<typename DB::Scalar>(Bzd, ny);
 }
 
 /// Sec. 5.2, Eq. (5.48): G = I_n, W = 1e-6 I_n, V = I_ny (the thesis: n = 60, ny = 20).
 template <typename Scalar>
-NoiseCovariances<Scalar> building_covariances(Eigen::Index n = 60, Eigen::Index ny = 20) {
-  using Matrix = typename NoiseCovariances<Scalar>::Matrix;
-  if (n < 1) throw DimensionError("n", "must be >= 1");
-  if (ny < 1) throw DimensionError("ny", "must be >= 1");
-  NoiseCovariances<Scalar> c;
-  c.G = Matrix::Identity(n, n);
-  c.W = Scalar(1e-6) * Matrix::Identity(n, n);
-  c.V = Matrix::Identity(ny, ny);
-  return c;
-}
+NoiseCovariances<Scalar> building_covariances(Eigen::Index n = 60, Eigen::Index ny = 20);
 
 /// Sec. 5.1, Eq. (5.23): the full state measured with noise, y = x + v (C = I).
 template <typename DA, typename DB>
 KalmanModel<typename DA::Scalar> full_state_model(const Eigen::MatrixBase<DA>& Ad, const Eigen::MatrixBase<DB>& Bd,
                                                   const NoiseCovariances<typename DA::Scalar>& noise) {
-  using Scalar = typename DA::Scalar;
-  using Matrix = typename KalmanModel<Scalar>::Matrix;
-  KalmanModel<Scalar> m;
-  m.Ad = Ad;
-  m.Bd = Bd;
-  m.C = Matrix::Identity(Ad.rows(), Ad.cols());
-  m.G = noise.G;
-  m.W = noise.W;
-  m.V = noise.V;
-  return m;
+  return detail::full_state_model<typename DA::Scalar>(Ad, Bd, noise);
 }
 
 /// Whether the sensor sample available at t_k is y(t_k) or y(t_{k-1}).
@@ -173,13 +161,7 @@ class SteadyStateKalman {
   using Options = KalmanOptions<Scalar>;
   using VectorRef = Eigen::Ref<const Vector>;
 
-  explicit SteadyStateKalman(const Model& model, const Options& options = Options())
-      : model_(normalised(model)), options_(options) {
-    design();
-    filtered_ = Vector::Zero(n_);
-    predicted_ = Vector::Zero(n_);
-    innovation_ = Vector::Zero(ny_);
-  }
+  explicit SteadyStateKalman(const Model& model, const Options& options = Options());
 
   Eigen::Index states() const noexcept { return n_; }
   Eigen::Index inputs() const noexcept { return m_; }
@@ -190,88 +172,34 @@ class SteadyStateKalman {
 
   /// x0: prior mean of the state at the instant the first processed sample
   /// was taken (with the delay: one sample before the first update).
-  void reset(const VectorRef& x0) {
-    require_size("x0", x0, n_, 1);
-    require_finite("x0", x0);
-    predicted_ = x0;
-    filtered_ = x0;
-    innovation_.setZero();
-    used_ = false;
-  }
-  void reset() {
-    predicted_.setZero();
-    filtered_.setZero();
-    innovation_.setZero();
-    used_ = false;
-  }
+  void reset(const VectorRef& x0);
+  void reset();
 
   /// Measurement update with the sample y(j) = C x(j) + D u(j) + Dz z(j) + v(j);
   /// returns x^(j|j). A non-finite y is not used (x^(j|j) = x^(j|j-1)).
   /// @throws DimensionError (sizes), InvalidArgument (non-finite u or z).
-  const Vector& correct(const VectorRef& y, const VectorRef& u, const VectorRef& z) {
-    check_inputs(u, z);
-    require_size("y", y, ny_, 1);
-    filtered_ = predicted_;
-    if (!y.allFinite()) {
-      used_ = false;
-      innovation_.setZero();
-      return filtered_;
-    }
-    innovation_ = y;
-    innovation_.noalias() -= model_.C * predicted_;
-    if (has_D_) innovation_.noalias() -= model_.D * u;
-    if (has_Dz_) innovation_.noalias() -= model_.Dz * z;
-    filtered_.noalias() += M_ * innovation_;
-    used_ = true;
-    return filtered_;
-  }
+  const Vector& correct(const VectorRef& y, const VectorRef& u, const VectorRef& z);
 
   /// The measurement update of an instant without a usable sample:
   /// x^(j|j) = x^(j|j-1).
-  const Vector& skip_measurement() {
-    filtered_ = predicted_;
-    innovation_.setZero();
-    used_ = false;
-    return filtered_;
-  }
+  const Vector& skip_measurement();
 
   /// Time update with the inputs held over [t_j, t_{j+1}); returns x^(j+1|j).
   /// @throws DimensionError (sizes), InvalidArgument (non-finite u or z).
-  const Vector& predict(const VectorRef& u, const VectorRef& z) {
-    check_inputs(u, z);
-    predicted_.noalias() = model_.Ad * filtered_;
-    if (m_ > 0) predicted_.noalias() += model_.Bd * u;
-    if (nz_ > 0) predicted_.noalias() += model_.Bzd * z;
-    return predicted_;
-  }
+  const Vector& predict(const VectorRef& u, const VectorRef& z);
 
   /// correct(y, u, z) then predict(u, z): (u, z) are the inputs of the
   /// instant the sample was taken, also held over the following interval.
   /// Returns current_estimate(): x^(j|j) without delay, x^(j+1|j) with it
   /// (then j = k - 1 and that is the estimate of the current state x(k)).
-  const Vector& update(const VectorRef& y, const VectorRef& u, const VectorRef& z) {
-    correct(y, u, z);
-    predict(u, z);
-    return current_estimate();
-  }
+  const Vector& update(const VectorRef& y, const VectorRef& u, const VectorRef& z);
 
   /// Initial estimate from one sample instead of a prior: x^(j|j) =
   /// C^+ (y - D u - Dz z), the minimum-norm least-squares state (exact when C
   /// has full column rank, e.g. C = I in Sec. 5.1; thesis-notes item 13: the
   /// LQG's initial estimate is "the first measurement"). C^+ is computed once
   /// by the constructor. A non-finite y leaves the estimate unchanged.
-  const Vector& initialize_from_measurement(const VectorRef& y, const VectorRef& u, const VectorRef& z) {
-    check_inputs(u, z);
-    require_size("y", y, ny_, 1);
-    if (!y.allFinite()) return skip_measurement();
-    innovation_ = y;
-    if (has_D_) innovation_.noalias() -= model_.D * u;
-    if (has_Dz_) innovation_.noalias() -= model_.Dz * z;
-    filtered_.noalias() = C_pinv_ * innovation_;
-    innovation_.setZero();
-    used_ = true;
-    return filtered_;
-  }
+  const Vector& initialize_from_measurement(const VectorRef& y, const VectorRef& u, const VectorRef& z);
 
   /// x^(j|j) after the last correct() (or reset()).
   const Vector& filtered() const noexcept { return filtered_; }
@@ -304,100 +232,9 @@ class SteadyStateKalman {
   const linalg::RiccatiResult<Scalar>& riccati() const noexcept { return riccati_; }
 
  private:
-  static Model normalised(const Model& in) {
-    Model m = in;
-    require_square("model.Ad", m.Ad);
-    const Eigen::Index n = m.Ad.rows();
-    if (m.Bd.size() == 0) m.Bd.resize(n, 0);
-    if (m.Bzd.size() == 0) m.Bzd.resize(n, 0);
-    if (m.Bd.rows() != n)
-      throw DimensionError("model.Bd", "must have " + std::to_string(n) + " rows (is " +
-                                           adastab::detail::dims(m.Bd.rows(), m.Bd.cols()) + ")");
-    if (m.Bzd.rows() != n)
-      throw DimensionError("model.Bzd", "must have " + std::to_string(n) + " rows (is " +
-                                            adastab::detail::dims(m.Bzd.rows(), m.Bzd.cols()) + ")");
-    if (m.C.cols() != n || m.C.rows() < 1)
-      throw DimensionError("model.C", "must be ny x " + std::to_string(n) + " with ny >= 1 (is " +
-                                          adastab::detail::dims(m.C.rows(), m.C.cols()) + ")");
-    const Eigen::Index ny = m.C.rows(), mu = m.Bd.cols(), nz = m.Bzd.cols();
-    if (m.D.size() == 0) m.D = Matrix::Zero(ny, mu);
-    if (m.Dz.size() == 0) m.Dz = Matrix::Zero(ny, nz);
-    if (m.G.size() == 0) m.G = Matrix::Identity(n, n);
-    require_size("model.D", m.D, ny, mu);
-    require_size("model.Dz", m.Dz, ny, nz);
-    if (m.G.rows() != n || m.G.cols() < 1)
-      throw DimensionError("model.G", "must have " + std::to_string(n) + " rows and >= 1 column (is " +
-                                          adastab::detail::dims(m.G.rows(), m.G.cols()) + ")");
-    require_size("model.W", m.W, m.G.cols(), m.G.cols());
-    require_size("model.V", m.V, ny, ny);
-    require_finite("model.Ad", m.Ad);
-    require_finite("model.Bd", m.Bd);
-    require_finite("model.Bzd", m.Bzd);
-    require_finite("model.C", m.C);
-    require_finite("model.D", m.D);
-    require_finite("model.Dz", m.Dz);
-    require_finite("model.G", m.G);
-    require_finite("model.W", m.W);
-    require_finite("model.V", m.V);
-    require_positive_semidefinite("model.W", m.W);
-    require_positive_definite("model.V", m.V);
-    return m;
-  }
-
-  void design() {
-    if (options_.riccati.N.size() != 0) throw InvalidArgument("options.riccati.N", "must be empty");
-    if (options_.riccati.alpha != Scalar(1)) throw InvalidArgument("options.riccati.alpha", "must be 1");
-    const Model& m = model_;
-    n_ = m.Ad.rows();
-    m_ = m.Bd.cols();
-    nz_ = m.Bzd.cols();
-    ny_ = m.C.rows();
-    has_D_ = m_ > 0 && m.D.cwiseAbs().maxCoeff() > Scalar(0);
-    has_Dz_ = nz_ > 0 && m.Dz.cwiseAbs().maxCoeff() > Scalar(0);
-    Matrix GWG = m.G * m.W * m.G.transpose();
-    GWG = (GWG + GWG.transpose()).eval() / Scalar(2);
-    // Dual DARE: (Ad', C') stabilisable <=> (Ad, C) detectable; (Ad', (GWG')^1/2)
-    // detectable <=> (Ad, G W^1/2) stabilisable. Renamed to the filter's terms.
-    const Matrix At = m.Ad.transpose(), Ct = m.C.transpose();
-    try {
-      riccati_ = linalg::solve_dare(At, Ct, GWG, m.V, options_.riccati);
-    } catch (const NotWellPosedError& e) {
-      if (e.argument() == "(A, B)")
-        throw NotWellPosedError("(Ad, C)", std::string("must be detectable (a mode with |lambda| >= 1 is "
-                                                       "unobservable within tolerance) [") + e.what() + "]");
-      if (e.argument() == "(A, Q)")
-        throw NotWellPosedError("(Ad, G W G')",
-                                std::string("must be stabilisable (every mode with |lambda| >= 1 must be "
-                                            "driven by the process noise G w) [") + e.what() + "]");
-      throw;
-    }
-    const Matrix& S = riccati_.P;
-    Matrix Sy = m.V;
-    Sy.noalias() += m.C * S * m.C.transpose();
-    Eigen::LLT<Matrix> llt(Sy);
-    if (llt.info() != Eigen::Success)
-      throw NumericalError("SteadyStateKalman: V + C Sigma C' is not numerically positive definite");
-    M_ = llt.solve(m.C * S).transpose();  // Sigma C' Sy^-1 (Sy, Sigma symmetric)
-    L_.noalias() = m.Ad * M_;
-    Matrix ImMC = Matrix::Identity(n_, n_);
-    ImMC.noalias() -= M_ * m.C;
-    Sigma_f_ = ImMC * S * ImMC.transpose();
-    Sigma_f_.noalias() += M_ * m.V * M_.transpose();
-    Sigma_f_ = (Sigma_f_ + Sigma_f_.transpose()).eval() / Scalar(2);
-    Matrix Ae = m.Ad;
-    Ae.noalias() -= L_ * m.C;
-    rho_ = linalg::spectral_radius(Ae);
-    // Minimum-norm least-squares inverse of C for initialize_from_measurement().
-    Eigen::CompleteOrthogonalDecomposition<Matrix> cod(m.C);
-    C_pinv_ = cod.pseudoInverse();
-  }
-
-  void check_inputs(const VectorRef& u, const VectorRef& z) const {
-    require_size("u", u, m_, 1);
-    require_size("z", z, nz_, 1);
-    if (!u.allFinite()) throw InvalidArgument("u", "must be finite (a known input)");
-    if (!z.allFinite()) throw InvalidArgument("z", "must be finite (a measured known input)");
-  }
+  static Model normalised(const Model& in);
+  void design();
+  void check_inputs(const VectorRef& u, const VectorRef& z) const;
 
   Model model_;
   Options options_;
@@ -410,5 +247,21 @@ class SteadyStateKalman {
   bool used_ = false;
 };
 
+}  // namespace estimate
+}  // namespace adastab
+
+#include "adastab/estimate/kalman_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace estimate {
+extern template class SteadyStateKalman<double>;
+extern template NoiseCovariances<double> building_covariances<double>(Eigen::Index, Eigen::Index);
+namespace detail {
+extern template NoiseCovariances<double> drill_string_covariances<double>(const Eigen::Ref<const Eigen::MatrixXd>&,
+                                                                          Eigen::Index);
+extern template KalmanModel<double> full_state_model<double>(const Eigen::Ref<const Eigen::MatrixXd>&,
+                                                             const Eigen::Ref<const Eigen::MatrixXd>&,
+                                                             const NoiseCovariances<double>&);
+}  // namespace detail
 }  // namespace estimate
 }  // namespace adastab
