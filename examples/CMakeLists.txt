@@ -3,11 +3,31 @@
 # header-only packages). Shared example code lives in examples/common/.
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
+
+# The four studies and their shared output/CLI frame, compiled once
+# (examples/common/*.cpp; the headers there hold only declarations): the
+# study binaries and tests/examples link this library. The building study is
+# split over several translation units so that the cores share it. Not
+# installed.
+file(GLOB ADASTAB_STUDY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/common/*.cpp)
+add_library(adastab_studies STATIC ${ADASTAB_STUDY_SOURCES})
+target_link_libraries(adastab_studies PUBLIC adastab::adastab CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_include_directories(adastab_studies PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# default_data_dir() (building20_study_setup.cpp) finds data/ in the source tree.
+target_compile_definitions(adastab_studies PRIVATE ADASTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 file(GLOB ADASTAB_EXAMPLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src IN LISTS ADASTAB_EXAMPLE_SOURCES)
   get_filename_component(stem ${src} NAME_WE)
   add_executable(${stem} ${src})
-  target_link_libraries(${stem} PRIVATE adastab::adastab CLI11::CLI11 nlohmann_json::nlohmann_json)
+  # A binary that includes examples/common/ links the studies library; the
+  # others (lqr_demo, ...) only the public adastab library.
+  file(READ ${src} _example_text)
+  if(_example_text MATCHES "#include \"common/")
+    target_link_libraries(${stem} PRIVATE adastab_studies)
+  else()
+    target_link_libraries(${stem} PRIVATE adastab::adastab CLI11::CLI11 nlohmann_json::nlohmann_json)
+  endif()
   target_include_directories(${stem} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${stem} PRIVATE ADASTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

@@ -1,6 +1,7 @@
 // examples/common/study_main.hpp -- the command-line frame every study binary
 // shares: CLI11 parsing and the documented exit statuses (0 success, 2 bad
-// input, 1 any other failure). Only the binaries' main() files include it.
+// input, 1 any other failure). Only the binaries' main() files include it;
+// parse_study_options is compiled once in study_main.cpp (adastab_studies).
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -14,17 +15,7 @@ namespace adastab_examples {
 
 /// Parses the options. Returns -1 when the study should run, otherwise the
 /// exit status: 0 after --help, 2 after a parse error (with a hint on stderr).
-inline int parse_study_options(CLI::App& app, int argc, char** argv, const char* name) {
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << name << ": " << e.what() << "\n(run with --help for the options)\n";
-    return 2;
-  }
-  return -1;
-}
+int parse_study_options(CLI::App& app, int argc, char** argv, const char* name);
 
 /// Runs body() (which returns the exit status) and maps what escapes it:
 /// UsageError and adastab::InvalidArgument (bad settings, bad data) -> 2,

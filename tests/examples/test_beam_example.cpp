@@ -18,7 +18,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "../../examples/common/beam_study.hpp"
+#include "common/beam_study.hpp"
 
 namespace {
 

@@ -24,7 +24,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "../../examples/common/building20_study.hpp"
+#include "adastab/tune/effort_matching.hpp"
+#include "common/building20_study.hpp"
 
 namespace {
 

@@ -22,7 +22,7 @@
 #include <fstream>
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "../../examples/common/oscillators_study.hpp"
+#include "common/oscillators_study.hpp"
 
 namespace {
 

@@ -25,7 +25,9 @@
 #include <fstream>
 #include <string>
 
-#include "../../examples/common/drill_string_study.hpp"
+#include "adastab/baseline/lqr.hpp"
+#include "adastab/discretize/zoh.hpp"
+#include "common/drill_string_study.hpp"
 
 namespace {
 
