@@ -19,6 +19,10 @@ foreach(src IN LISTS ADASTAB_TEST_SOURCES)
   list(APPEND ADASTAB_TEST_SOURCES_${component} ${src})
 endforeach()
 list(REMOVE_DUPLICATES ADASTAB_TEST_COMPONENTS)
+# tests/examples test the studies library, which exists only with the examples.
+if(NOT TARGET adastab_studies)
+  list(REMOVE_ITEM ADASTAB_TEST_COMPONENTS examples)
+endif()
 
 foreach(component IN LISTS ADASTAB_TEST_COMPONENTS)
   set(exe test_${component})
@@ -35,12 +39,7 @@ endforeach()
 
 # The studies' tests link the studies library (examples/common).
 if(TARGET test_examples)
-  if(TARGET adastab_studies)
-    target_link_libraries(test_examples PRIVATE adastab_studies)
-  else()
-    target_link_libraries(test_examples PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
-    target_include_directories(test_examples PRIVATE ${PROJECT_SOURCE_DIR}/examples)
-  endif()
+  target_link_libraries(test_examples PRIVATE adastab_studies)
 endif()
 
 add_subdirectory(package)
