@@ -1,25 +1,30 @@
-// An outside project built against the installed adastab package: discretise
-// a damped oscillator, design its LQR and check the closed loop.
-#include <adastab/discretize/zoh.hpp>
-#include <adastab/linalg/checks.hpp>
-#include <adastab/linalg/riccati.hpp>
+// An outside program that links adastab::adastab (every component): the LQR
+// of a damped oscillator constructed by name through the registry, one update
+// of it, and the names of the other built-in controllers.
+#include <adastab/registry/registry.hpp>
 
 #include <iostream>
 
 int main() {
-  Eigen::Matrix2d A;
-  A << 0, 1, -4, -0.2;
-  Eigen::Matrix<double, 2, 1> B(0, 1);
-  const auto d = adastab::discretize::zoh(A, B, 0.01);
-  const auto lq = adastab::linalg::solve_dare(d.Ad, d.Bd, Eigen::Matrix2d::Identity().eval(),
-                                              Eigen::Matrix<double, 1, 1>::Identity().eval());
-  const Eigen::MatrixXd Acl = d.Ad - d.Bd * lq.K;
-  if (!(adastab::linalg::spectral_radius(Acl) < 1.0)) return 1;
-  try {
-    adastab::require_positive_definite("R", Eigen::Matrix2d::Zero().eval());
-    return 1;
-  } catch (const adastab::InvalidArgument&) {
-  }
-  std::cout << "consumer: ok (K = " << lq.K << ", residual " << lq.relative_residual << ")\n";
+  using Mat = Eigen::MatrixXd;
+  adastab::ControlProblem<double> p;
+  p.A = Mat(2, 2);
+  p.A << 0, 1, -4, -0.2;
+  p.B = Mat(2, 1);
+  p.B << 0, 1;
+  p.Bz = p.B;
+  p.Q = Mat::Identity(2, 2);
+  p.R = Mat::Identity(1, 1);
+  p.h = 0.01;
+  const auto registry = adastab::default_registry<double>();
+  auto lqr = registry.create("lqr", p);
+  const Eigen::Vector2d x(0.3, -0.1);
+  const Eigen::VectorXd z = Eigen::VectorXd::Zero(lqr->disturbance_size());
+  const Eigen::VectorXd u = lqr->update({0.0, x, z});
+  if (!u.allFinite()) return 1;
+  for (const char* name : {"ar_lqr_infinite", "lqg", "hinf"})
+    if (!registry.description(name).size()) return 1;
+  std::cout << "consumer: ok (" << registry.names().size() << " controllers by name, u = " << u.transpose()
+            << ")\n";
   return 0;
 }
