@@ -1,12 +1,18 @@
 // The controller registry: every name constructs the controller it names from
 // one ControlProblem, unknown names and missing fields give errors that name
-// what is wrong, and a user-registered law is driven like a built-in one.
+// what is wrong, option blocks given by name reach their design, and a
+// user-registered law is driven like a built-in one.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <string>
+#include <vector>
 
-#include "adastab/baseline/registry.hpp"
+#include "adastab/registry/registry.hpp"
+// Only for the option blocks set below (the registry header needs none of them).
+#include "adastab/baseline/lqg.hpp"
+#include "adastab/baseline/lqr.hpp"
+#include "adastab/registry/factories.hpp"
 
 namespace {
 
@@ -40,8 +46,18 @@ std::string message_of(const std::function<void()>& f) {
   return "";
 }
 
+TEST(Registry, DefaultRegistryHoldsEveryBuiltInName) {
+  const std::vector<std::string> expected{"ar_lqr_finite",   "ar_lqr_infinite", "clipped_lqr",      "hinf",
+                                          "lqg",             "lqr",             "lyapunov_switching", "open_loop_optimal",
+                                          "optimal_passive", "passive",         "policy_iteration", "skyhook"};
+  const auto r = adastab::default_registry<double>();
+  EXPECT_EQ(r.names(), expected);
+  for (const auto& name : expected) EXPECT_FALSE(r.description(name).empty()) << name;
+  EXPECT_THROW(r.description("lqrr"), adastab::InvalidArgument);
+}
+
 TEST(Registry, UnknownNameListsTheKnownOnes) {
-  const auto r = adastab::baseline::default_registry<double>();
+  const auto r = adastab::default_registry<double>();
   const auto msg = message_of([&] { r.create("lqrr", chain_problem()); });
   EXPECT_NE(msg.find("lqrr"), std::string::npos) << msg;
   EXPECT_NE(msg.find("ar_lqr_finite"), std::string::npos) << msg;
@@ -49,7 +65,7 @@ TEST(Registry, UnknownNameListsTheKnownOnes) {
 }
 
 TEST(Registry, AdaptiveActiveControllersConstructByName) {
-  const auto r = adastab::baseline::default_registry<double>();
+  const auto r = adastab::default_registry<double>();
   for (const char* name : {"ar_lqr_finite", "ar_lqr_infinite", "policy_iteration"}) {
     auto c = r.create(name, chain_problem());
     ASSERT_TRUE(c) << name;
@@ -62,7 +78,7 @@ TEST(Registry, AdaptiveActiveControllersConstructByName) {
 }
 
 TEST(Registry, MissingFieldIsNamed) {
-  const auto r = adastab::baseline::default_registry<double>();
+  const auto r = adastab::default_registry<double>();
   auto p = chain_problem();
   p.Bz.resize(0, 0);
   const auto msg = message_of([&] { r.create("ar_lqr_infinite", p); });
@@ -103,7 +119,7 @@ adastab::ControlProblem<double> damper_problem() {
 }
 
 TEST(Registry, SemiActiveControllersConstructByNameAndStayInTheBox) {
-  const auto r = adastab::baseline::default_registry<double>();
+  const auto r = adastab::default_registry<double>();
   for (const char* name :
        {"passive", "optimal_passive", "clipped_lqr", "skyhook", "lyapunov_switching", "open_loop_optimal"}) {
     auto c = r.create(name, damper_problem());
@@ -129,7 +145,7 @@ TEST(Registry, SemiActiveControllersConstructByNameAndStayInTheBox) {
 }
 
 TEST(Registry, LqrByNameMatchesItsDare) {
-  const auto r = adastab::baseline::default_registry<double>();
+  const auto r = adastab::default_registry<double>();
   auto c = r.create("lqr", chain_problem());
   EXPECT_EQ(c->disturbance_size(), 1);  // accepts the scenario's disturbance input
   const Vec x = Vec::Ones(4), z = Vec::Zero(1);
@@ -140,7 +156,7 @@ TEST(Registry, LqrByNameMatchesItsDare) {
 }
 
 TEST(Registry, LqgIsOutputFeedback) {
-  const auto r = adastab::baseline::default_registry<double>();
+  const auto r = adastab::default_registry<double>();
   auto p = chain_problem();
   p.C = Mat::Zero(2, 4);
   p.C(0, 0) = 1;
@@ -159,7 +175,7 @@ TEST(Registry, LqgIsOutputFeedback) {
 }
 
 TEST(Registry, HinfIsOutputFeedbackWithTheMeasuredDisturbance) {
-  const auto r = adastab::baseline::default_registry<double>();
+  const auto r = adastab::default_registry<double>();
   auto p = chain_problem();
   p.C = Mat::Zero(2, 4);
   p.C(0, 0) = 1;
@@ -176,7 +192,7 @@ TEST(Registry, HinfIsOutputFeedbackWithTheMeasuredDisturbance) {
 }
 
 TEST(Registry, LimitsBecomeSaturation) {
-  const auto r = adastab::baseline::default_registry<double>();
+  const auto r = adastab::default_registry<double>();
   auto p = chain_problem();
   p.u_min = Vec::Constant(1, -0.01);
   p.u_max = Vec::Constant(1, 0.01);
@@ -185,6 +201,43 @@ TEST(Registry, LimitsBecomeSaturation) {
   const Vec u = c->update({0.0, x, z});
   EXPECT_LE(std::abs(u(0)), 0.01 + 1e-15);
   EXPECT_TRUE(c->diagnostics().saturated);
+}
+
+TEST(Registry, OptionBlockByNameReachesItsDesign) {
+  const auto r = adastab::default_registry<double>();
+  auto p = chain_problem();
+  adastab::baseline::LqrOptions<double> lqr;
+  lqr.parameter_size = 3;  // not set from the problem: the block's value is used
+  p.options["lqr"] = lqr;
+  EXPECT_EQ(r.create("lqr", p)->parameter_size(), 3);
+  EXPECT_EQ(r.create("lqr", chain_problem())->parameter_size(), 0);
+  // Another name's block is not read.
+  EXPECT_EQ(r.create("ar_lqr_infinite", p)->parameter_size(), 0);
+
+  p.C = Mat::Identity(4, 4);
+  p.W = 1e-2 * Mat::Identity(4, 4);
+  p.V = 1e-4 * Mat::Identity(4, 4);
+  adastab::baseline::LqgOptions<double> lqg;
+  lqg.measurement_source = adastab::baseline::LqgMeasurementSource::State;
+  p.options["lqg"] = lqg;
+  auto c = r.create("lqg", p);
+  EXPECT_EQ(c->state_size(), 4);
+  EXPECT_EQ(c->measurement_size(), 0);
+  EXPECT_TRUE(c->update({0.0, Vec::Ones(4), Vec::Zero(1)}).allFinite());
+  // The factory function is the registered design.
+  EXPECT_EQ(adastab::registry::make_lqg(p)->state_size(), 4);
+}
+
+TEST(Registry, OptionBlockOfAnotherTypeIsNamed) {
+  const auto r = adastab::default_registry<double>();
+  auto p = chain_problem();
+  p.options["lqr"] = adastab::baseline::LqgOptions<double>{};
+  const auto msg = message_of([&] { r.create("lqr", p); });
+  EXPECT_NE(msg.find("problem.options[\"lqr\"]"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("baseline::LqrOptions<double>"), std::string::npos) << msg;
+  EXPECT_THROW(r.create("lqr", p), adastab::InvalidArgument);
+  p.options["lqr"] = std::any{};  // an empty entry means the defaults
+  EXPECT_NO_THROW(r.create("lqr", p));
 }
 
 // A user's own law, registered beside the built-ins.
@@ -199,7 +252,7 @@ class Zero final : public adastab::AdaptiveController<double> {
 };
 
 TEST(Registry, UserLawRegistersAndReplaces) {
-  auto r = adastab::baseline::default_registry<double>();
+  auto r = adastab::default_registry<double>();
   r.add("zero", [](const adastab::ControlProblem<double>& p) {
     return std::make_unique<Zero>(p.states(), p.inputs());
   });
@@ -208,6 +261,37 @@ TEST(Registry, UserLawRegistersAndReplaces) {
   EXPECT_STREQ(c->name(), "Zero");
   EXPECT_THROW(r.add("", nullptr), adastab::InvalidArgument);
   EXPECT_THROW(r.add("x", nullptr), adastab::InvalidArgument);
+}
+
+// A user's law with its own option block, read through ControlProblem::options_for.
+struct GainOptions {
+  double gain = 0;
+};
+
+class ConstantGain final : public adastab::AdaptiveController<double> {
+ public:
+  ConstantGain(Eigen::Index n, Eigen::Index m, double g) : AdaptiveController(n, m, 0, 0), g_(g) {}
+  const char* name() const noexcept override { return "ConstantGain"; }
+
+ protected:
+  void compute_control(const Input& in, Eigen::Ref<Vector> u) override { u.setConstant(-g_ * in.state(0)); }
+  void fallback_control(const Input&, Eigen::Ref<Vector> u) override { u.setZero(); }
+
+ private:
+  double g_;
+};
+
+TEST(Registry, UserLawReadsItsOwnOptionBlock) {
+  auto r = adastab::default_registry<double>();
+  r.add("gain", [](const adastab::ControlProblem<double>& p) {
+    return std::make_unique<ConstantGain>(p.states(), p.inputs(), p.options_for<GainOptions>("gain").gain);
+  });
+  auto p = chain_problem();
+  EXPECT_EQ(r.create("gain", p)->update({0.0, Vec::Ones(4)})(0), 0.0);
+  p.options["gain"] = GainOptions{2.5};
+  EXPECT_EQ(r.create("gain", p)->update({0.0, Vec::Ones(4)})(0), -2.5);
+  p.options["gain"] = 2.5;  // a double, not a GainOptions
+  EXPECT_NE(message_of([&] { r.create("gain", p); }).find("problem.options[\"gain\"]"), std::string::npos);
 }
 
 }  // namespace
