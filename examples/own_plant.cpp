@@ -19,7 +19,8 @@
 #include <iostream>
 #include <string>
 
-#include "adastab/baseline/registry.hpp"
+#include "adastab/control/ar_lqr_infinite.hpp"
+#include "adastab/registry/registry.hpp"
 #include "adastab/simulate/simulate.hpp"
 #include "common/study_output.hpp"
 
@@ -59,13 +60,16 @@ int main(int argc, char** argv) {
     p.Q = Mat::Identity(2, 2);
     p.R = 0.1 * Mat::Identity(1, 1);
     p.h = h;
-    auto& ident = p.ar_lqr_infinite.identifier;  // AR identification of z (Alg. 3.1)
+    // The AR-LQR's option block, given by controller name.
+    adastab::control::ArLqrInfiniteOptions<double> ar;
+    auto& ident = ar.identifier;  // AR identification of z (Alg. 3.1)
     ident.resize(1);
     ident[0].n_max = 4;
     ident[0].capacity = 200;
     ident[0].min_samples = 40;
+    p.options["ar_lqr_infinite"] = ar;
 
-    const auto registry = adastab::baseline::default_registry<double>();
+    const auto registry = adastab::default_registry<double>();
     adastab_examples::Table table({"controller", "J_x = int x'Qx", "E_u = int u'Ru", "max update [us]"});
     double Jx_open = 0, Jx_lqr = 0, Jx_ar = 0;
     for (const std::string name : {"none", "lqr", "ar_lqr_infinite"}) {
