@@ -133,16 +133,9 @@ class Lqg final : public AdaptiveController<Scalar> {
       : Lqg(model, design_for(model, Matrix(Qd), Matrix(Rd), options), options) {}
 
   /// Filter model + a constant gain designed elsewhere (design.K, m x n).
-  Lqg(const Model& model, Design design, const Options& options = Options())
-      : Base(options.measurement_source == LqgMeasurementSource::State ? model.Ad.rows() : 0,
-             model.Bd.cols(), checked_channels(model, options), options.parameter_size),
-        estimator_(model, estimator_options(options)),
-        design_(std::move(design)),
-        opt_(options) {
-    init();
-  }
+  Lqg(const Model& model, Design design, const Options& options = Options());
 
-  const char* name() const noexcept override { return "Lqg"; }
+  const char* name() const noexcept override;
   const Filter& filter() const noexcept { return estimator_.filter(); }
   const Estimator& estimator() const noexcept { return estimator_; }
   const Design& design() const noexcept { return design_; }
@@ -155,77 +148,20 @@ class Lqg final : public AdaptiveController<Scalar> {
   Scalar closed_loop_spectral_radius() const noexcept { return rho_; }
 
  protected:
-  void compute_control(const Input& in, Eigen::Ref<Vector> u) override {
-    const auto& y = opt_.measurement_source == LqgMeasurementSource::State ? in.state : in.measurement;
-    const auto z = in.disturbance.head(nz_);
-    const Vector& u_prev = this->last_control();  // the applied (saturated) control of the last interval
-    const long long k = this->diagnostics().updates;
-    try {
-      estimator_.step(k, y, u_prev, z);  // restarts itself when it throws
-    } catch (const std::exception&) {
-      this->set_fallback(FallbackReason::SolverFailed);
-      u.setZero();
-      return;
-    }
-    u.noalias() = design_.K * estimator_.estimate();
-    u = -u;
-  }
+  void compute_control(const Input& in, Eigen::Ref<Vector> u) override;
 
   /// Only reached when the estimate overflowed: apply u = 0 and start the
   /// filter afresh at the next update.
-  void fallback_control(const Input&, Eigen::Ref<Vector> u) override {
-    u.setZero();
-    estimator_.reset();
-  }
+  void fallback_control(const Input&, Eigen::Ref<Vector> u) override;
 
-  void do_reset() override {
-    estimator_.reset();
-    auto& d = this->mutable_diagnostics();
-    d.state_gain = design_.K;
-    d.spectral_radius = rho_;
-    d.phase = "estimating";
-  }
+  void do_reset() override;
 
  private:
-  static Design design_for(const Model& model, const Matrix& Qd, const Matrix& Rd, const Options& o) {
-    if (model.Bd.cols() < 1)
-      throw DimensionError("model.Bd", "must have >= 1 column (the LQG needs a control input)");
-    return lqr_gain(model.Ad, model.Bd, Qd, Rd, o.lqr);
-  }
-  static typename Estimator::Options estimator_options(const Options& o) {
-    typename Estimator::Options e;
-    e.kalman = o.kalman;
-    e.initial_estimate = o.initial_estimate;
-    e.x0 = o.x0;
-    return e;
-  }
-  static Eigen::Index checked_channels(const Model& model, const Options& o) {
-    if (o.ignored_disturbance_channels < 0)
-      throw InvalidArgument("options.ignored_disturbance_channels", "must be >= 0");
-    if (o.parameter_size < 0) throw InvalidArgument("options.parameter_size", "must be >= 0");
-    return model.Bzd.cols() + o.ignored_disturbance_channels;
-  }
+  static Design design_for(const Model& model, const Matrix& Qd, const Matrix& Rd, const Options& o);
+  static typename Estimator::Options estimator_options(const Options& o);
+  static Eigen::Index checked_channels(const Model& model, const Options& o);
 
-  void init() {
-    const Filter& f = estimator_.filter();
-    const Eigen::Index n = f.states(), m = f.inputs();
-    nz_ = f.disturbances();
-    if (m < 1) throw DimensionError("model.Bd", "must have >= 1 column (the LQG needs a control input)");
-    require_size("design.K", design_.K, m, n);
-    require_finite("design.K", design_.K);
-    if (design_.horizon == LqrHorizon::TimeVarying)
-      throw InvalidArgument("options.lqr.horizon",
-                            "must be Infinite or Receding (the LQG applies one constant gain)");
-    // model.D (zero without the delay) and options.x0 are checked by the estimator.
-    if (opt_.measurement_source == LqgMeasurementSource::State) {
-      require_size("model.C", f.model().C, n, n);
-      this->set_measurement_size(0);
-    } else {
-      this->set_measurement_size(f.outputs());
-    }
-    rho_ = std::max(design_.spectral_radius, f.estimator_spectral_radius());
-    do_reset();
-  }
+  void init();
 
   Estimator estimator_;
   Design design_;
@@ -234,5 +170,13 @@ class Lqg final : public AdaptiveController<Scalar> {
   Scalar rho_ = Scalar(0);
 };
 
+}  // namespace baseline
+}  // namespace adastab
+
+#include "adastab/baseline/lqg_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace baseline {
+extern template class Lqg<double>;
 }  // namespace baseline
 }  // namespace adastab

@@ -158,96 +158,19 @@ namespace lqr_detail {
 template <typename Scalar>
 using Mat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
 
-/// Sizes, finiteness, Q PSD, R PD, N sizes, with the caller's names.
+/// Design (b) [and (d)] on Scalar matrices (the body of the public
+/// lqr_gain(Ad, Bd, Qd, Rd, options); lqr_impl.hpp).
 template <typename Scalar>
-void validate_lq(const Mat<Scalar>& A, const Mat<Scalar>& B, const Mat<Scalar>& Q, const Mat<Scalar>& R,
-                 const Mat<Scalar>& N, const char* a, const char* b, const char* q, const char* r) {
-  require_square(a, A);
-  const Eigen::Index n = A.rows();
-  if (B.rows() != n || B.cols() < 1)
-    throw DimensionError(b, "must have " + std::to_string(n) + " rows and >= 1 column (is " +
-                                adastab::detail::dims(B.rows(), B.cols()) + ")");
-  const Eigen::Index m = B.cols();
-  require_size(q, Q, n, n);
-  require_size(r, R, m, m);
-  if (N.size() != 0) require_size("options.N", N, n, m);
-  require_finite(a, A);
-  require_finite(b, B);
-  require_finite(q, Q);
-  require_finite(r, R);
-  require_finite("options.N", N);
-  require_positive_semidefinite(q, Q);
-  require_positive_definite(r, R);
-}
+LqrDesign<Scalar> lqr_gain(const Eigen::Ref<const Mat<Scalar>>& Ad, const Eigen::Ref<const Mat<Scalar>>& Bd,
+                           const Eigen::Ref<const Mat<Scalar>>& Qd, const Eigen::Ref<const Mat<Scalar>>& Rd,
+                           const LqrOptions<Scalar>& options);
 
+/// Designs (a)/(c) [and (d)] on Scalar matrices (the body of the public
+/// lqr_gain(A, B, Q, R, h, options); lqr_impl.hpp).
 template <typename Scalar>
-void validate_options(const LqrOptions<Scalar>& o, Eigen::Index n) {
-  if (o.riccati.N.size() != 0)
-    throw InvalidArgument("options.riccati.N", "must be empty (give the cross weight as options.N)");
-  if (o.horizon != LqrHorizon::Infinite) {
-    if (o.horizon_steps < 1)
-      throw InvalidArgument("options.horizon_steps", "must be >= 1 for a finite horizon (is " +
-                                                         std::to_string(o.horizon_steps) + ")");
-    if (o.terminal.size() != 0) {
-      require_size("options.terminal", o.terminal, n, n);
-      require_finite("options.terminal", o.terminal);
-      require_positive_semidefinite("options.terminal", o.terminal);
-    }
-  }
-  if (o.disturbance_size < 0) throw InvalidArgument("options.disturbance_size", "must be >= 0");
-  if (o.parameter_size < 0) throw InvalidArgument("options.parameter_size", "must be >= 0");
-}
-
-/// Re-throws the solver's well-posedness errors under the caller's names.
-template <typename F>
-auto renamed(F&& solve, const std::string& pair_ab, const std::string& pair_aq, const std::string& note) {
-  try {
-    return solve();
-  } catch (const NotWellPosedError& e) {
-    if (e.argument() == "(A, B)") throw NotWellPosedError(pair_ab, "must be stabilisable" + note + " [" + e.what() + "]");
-    if (e.argument() == "(A, Q)") throw NotWellPosedError(pair_aq, "must be detectable" + note + " [" + e.what() + "]");
-    throw;
-  }
-}
-
-template <typename Scalar>
-Scalar closed_loop_radius(const Mat<Scalar>& Ad, const Mat<Scalar>& Bd, const Mat<Scalar>& K) {
-  Mat<Scalar> Acl = Ad;
-  Acl.noalias() -= Bd * K;
-  if (!Acl.allFinite()) throw NumericalError("lqr_gain: closed-loop matrix Ad - Bd K is not finite");
-  return linalg::spectral_radius(Acl);
-}
-
-/// Infinite and/or finite horizon on discrete data (designs (a), (b), (d)).
-template <typename Scalar>
-void design_discrete(LqrDesign<Scalar>& d, const LqrOptions<Scalar>& o, const char* ab, const char* aq,
-                     const std::string& note) {
-  const Eigen::Index n = d.Ad.rows();
-  linalg::RiccatiOptions<Scalar> ro = o.riccati;
-  ro.N = d.Nd;
-  const bool need_dare =
-      o.horizon == LqrHorizon::Infinite ||
-      (o.horizon == LqrHorizon::TimeVarying && o.after_horizon == LqrAfterHorizon::SteadyState);
-  if (need_dare) {
-    d.riccati = renamed([&] { return linalg::solve_dare(d.Ad, d.Bd, d.Qd, d.Rd, ro); }, ab, aq, note);
-    d.has_riccati = true;
-    d.K = d.riccati.K;
-  }
-  if (o.horizon != LqrHorizon::Infinite) {
-    linalg::DreOptions<Scalar> dro;
-    dro.N = d.Nd;
-    const Mat<Scalar> PT = o.terminal.size() != 0 ? o.terminal : Mat<Scalar>::Zero(n, n);
-    linalg::DreResult<Scalar> dre = linalg::solve_dre(d.Ad, d.Bd, d.Qd, d.Rd, o.horizon_steps, PT, dro);
-    d.K_finite = std::move(dre.K);
-    d.P0_finite = std::move(dre.P0);
-    d.spectral_radius_finite.reserve(d.K_finite.size());
-    for (const auto& Kk : d.K_finite) d.spectral_radius_finite.push_back(closed_loop_radius<Scalar>(d.Ad, d.Bd, Kk));
-    if (o.horizon == LqrHorizon::Receding) d.K = d.K_finite.front();
-    if (o.horizon == LqrHorizon::TimeVarying && o.after_horizon == LqrAfterHorizon::HoldLast)
-      d.K = d.K_finite.back();
-  }
-  d.spectral_radius = closed_loop_radius<Scalar>(d.Ad, d.Bd, d.K);
-}
+LqrDesign<Scalar> lqr_gain(const Eigen::Ref<const Mat<Scalar>>& A, const Eigen::Ref<const Mat<Scalar>>& B,
+                           const Eigen::Ref<const Mat<Scalar>>& Q, const Eigen::Ref<const Mat<Scalar>>& R, Scalar h,
+                           const LqrOptions<Scalar>& options);
 
 }  // namespace lqr_detail
 
@@ -257,21 +180,7 @@ template <typename DA, typename DB, typename DQ, typename DR>
 LqrDesign<typename DA::Scalar> lqr_gain(const Eigen::MatrixBase<DA>& Ad, const Eigen::MatrixBase<DB>& Bd,
                                         const Eigen::MatrixBase<DQ>& Qd, const Eigen::MatrixBase<DR>& Rd,
                                         const LqrOptions<typename DA::Scalar>& options = {}) {
-  using Scalar = typename DA::Scalar;
-  using Matrix = lqr_detail::Mat<Scalar>;
-  LqrDesign<Scalar> d;
-  d.kind = LqrDesign<Scalar>::Kind::Discrete;
-  d.horizon = options.horizon;
-  d.after_horizon = options.after_horizon;
-  d.Ad = Ad;
-  d.Bd = Bd;
-  d.Qd = Qd;
-  d.Rd = Rd;
-  lqr_detail::validate_lq<Scalar>(d.Ad, d.Bd, d.Qd, d.Rd, options.N, "Ad", "Bd", "Qd", "Rd");
-  lqr_detail::validate_options(options, d.Ad.rows());
-  d.Nd = options.N.size() != 0 ? options.N : Matrix::Zero(d.Ad.rows(), d.Bd.cols());
-  lqr_detail::design_discrete(d, options, "(Ad, Bd)", "(Ad, Qd)", "");
-  return d;
+  return lqr_detail::lqr_gain<typename DA::Scalar>(Ad, Bd, Qd, Rd, options);
 }
 
 /// Designs (a) (options.continuous_design = SampledExact, default) and (c)
@@ -282,49 +191,7 @@ LqrDesign<typename DA::Scalar> lqr_gain(const Eigen::MatrixBase<DA>& A, const Ei
                                         const Eigen::MatrixBase<DQ>& Q, const Eigen::MatrixBase<DR>& R,
                                         typename DA::Scalar h,
                                         const LqrOptions<typename DA::Scalar>& options = {}) {
-  using Scalar = typename DA::Scalar;
-  using Matrix = lqr_detail::Mat<Scalar>;
-  require_positive("h", h);
-  const Matrix Ac = A, Bc = B, Qc = Q, Rc = R;
-  lqr_detail::validate_lq<Scalar>(Ac, Bc, Qc, Rc, options.N, "A", "B", "Q", "R");
-  lqr_detail::validate_options(options, Ac.rows());
-  const Eigen::Index n = Ac.rows(), m = Bc.cols();
-  const Matrix Nc = options.N.size() != 0 ? options.N : Matrix::Zero(n, m);
-  LqrDesign<Scalar> d;
-  d.h = h;
-  d.horizon = options.horizon;
-  d.after_horizon = options.after_horizon;
-  if (options.continuous_design == LqrContinuousDesign::SampledExact) {
-    d.kind = LqrDesign<Scalar>::Kind::SampledExact;
-    auto c = discretize::zoh_cost(Ac, Bc, Qc, Rc, Nc, h);
-    d.Ad = std::move(c.Ad);
-    d.Bd = std::move(c.Bd);
-    d.Qd = std::move(c.Qd);
-    d.Rd = std::move(c.Rd);
-    d.Nd = std::move(c.Nd);
-    lqr_detail::design_discrete(d, options, "(A, B)", "(A, Q)",
-                                " after the zero-order hold with period h (Ad, Bd, Qd of zoh_cost)");
-    return d;
-  }
-  if (options.horizon != LqrHorizon::Infinite)
-    throw InvalidArgument("options.horizon",
-                          "must be Infinite for the ContinuousCare design (a finite horizon is a "
-                          "discrete recursion: use SampledExact)");
-  d.kind = LqrDesign<Scalar>::Kind::ContinuousCare;
-  linalg::RiccatiOptions<Scalar> ro = options.riccati;
-  ro.N = Nc;
-  d.riccati = lqr_detail::renamed([&] { return linalg::solve_care(Ac, Bc, Qc, Rc, ro); }, "(A, B)", "(A, Q)",
-                                  " (continuous time)");
-  d.has_riccati = true;
-  d.K = d.riccati.K;
-  auto z = discretize::zoh(Ac, Bc, h);
-  d.Ad = std::move(z.Ad);
-  d.Bd = std::move(z.Bd);
-  d.Qd = Qc;
-  d.Rd = Rc;
-  d.Nd = Nc;
-  d.spectral_radius = lqr_detail::closed_loop_radius<Scalar>(d.Ad, d.Bd, d.K);
-  return d;
+  return lqr_detail::lqr_gain<typename DA::Scalar>(A, B, Q, R, h, options);
 }
 
 /// The LQR as an AdaptiveController (state feedback, u = -K x).
@@ -353,13 +220,9 @@ class Lqr final : public AdaptiveController<Scalar> {
 
   /// From a design computed by lqr_gain() (e.g. shared with an LQG).
   /// @throws DimensionError / InvalidArgument on an inconsistent design.
-  explicit Lqr(Design design, Eigen::Index disturbance_size = 0, Eigen::Index parameter_size = 0)
-      : Base(checked(design).states(), design.inputs(), disturbance_size, parameter_size),
-        design_(std::move(design)) {
-    init_diagnostics();
-  }
+  explicit Lqr(Design design, Eigen::Index disturbance_size = 0, Eigen::Index parameter_size = 0);
 
-  const char* name() const noexcept override { return "Lqr"; }
+  const char* name() const noexcept override;
   const Design& design() const noexcept { return design_; }
   /// The gain applied at the last update (before the first: the first gain).
   const Matrix& gain() const noexcept { return this->diagnostics().state_gain; }
@@ -367,72 +230,44 @@ class Lqr final : public AdaptiveController<Scalar> {
   Scalar closed_loop_spectral_radius() const noexcept { return this->diagnostics().spectral_radius; }
 
  protected:
-  void compute_control(const Input& in, Eigen::Ref<Vector> u) override {
-    auto& d = this->mutable_diagnostics();
-    long long index = -1;  // -1: the constant gain design_.K, k >= 0: K(k)
-    if (design_.horizon == LqrHorizon::TimeVarying) {
-      const long long k = d.updates;  // sample index since construction / reset()
-      if (k < static_cast<long long>(design_.K_finite.size())) index = k;
-    }
-    select(index);
-    u.noalias() = gain_of(index) * in.state;
-    u = -u;
-  }
+  void compute_control(const Input& in, Eigen::Ref<Vector> u) override;
 
   /// The gain is constant: u is non-finite only if K x overflowed. Nothing
   /// better than the uncontrolled plant is defined then.
-  void fallback_control(const Input&, Eigen::Ref<Vector> u) override { u.setZero(); }
+  void fallback_control(const Input&, Eigen::Ref<Vector> u) override;
 
-  void do_reset() override { init_diagnostics(); }
+  void do_reset() override;
 
  private:
-  static const Design& checked(const Design& d) {
-    require_square("design.Ad", d.Ad);
-    const Eigen::Index n = d.Ad.rows();
-    if (d.Bd.rows() != n || d.Bd.cols() < 1)
-      throw DimensionError("design.Bd", "must have " + std::to_string(n) + " rows and >= 1 column");
-    require_size("design.K", d.K, d.Bd.cols(), n);
-    require_finite("design.K", d.K);
-    if (d.horizon == LqrHorizon::TimeVarying) {
-      if (d.K_finite.empty() || d.spectral_radius_finite.size() != d.K_finite.size())
-        throw InvalidArgument("design.K_finite", "must hold the i_T >= 1 gains of a TimeVarying design");
-      for (const auto& Kk : d.K_finite) require_size("design.K_finite", Kk, d.Bd.cols(), n);
-    }
-    return d;
-  }
-  const Matrix& gain_of(long long index) const noexcept {
-    return index < 0 ? design_.K : design_.K_finite[static_cast<std::size_t>(index)];
-  }
+  static const Design& checked(const Design& d);
+  const Matrix& gain_of(long long index) const noexcept;
   /// Publishes gain `index` in the diagnostics (copies only on a change;
   /// same size, so no allocation).
-  void select(long long index) {
-    auto& d = this->mutable_diagnostics();
-    if (index == current_) return;
-    current_ = index;
-    d.state_gain = gain_of(index);
-    if (index >= 0) {
-      d.spectral_radius = design_.spectral_radius_finite[static_cast<std::size_t>(index)];
-      d.phase = "finite horizon K(k)";
-      return;
-    }
-    d.spectral_radius = design_.spectral_radius;
-    switch (design_.horizon) {
-      case LqrHorizon::Infinite: d.phase = "infinite horizon"; break;
-      case LqrHorizon::Receding: d.phase = "receding horizon K(0)"; break;
-      case LqrHorizon::TimeVarying:
-        d.phase = design_.after_horizon == LqrAfterHorizon::SteadyState ? "after horizon: steady-state gain"
-                                                                        : "after horizon: last gain held";
-        break;
-    }
-  }
-  void init_diagnostics() {
-    current_ = -2;  // nothing published yet
-    select(design_.horizon == LqrHorizon::TimeVarying ? 0 : -1);
-  }
+  void select(long long index);
+  void init_diagnostics();
 
   Design design_;
   long long current_ = -2;
 };
 
+}  // namespace baseline
+}  // namespace adastab
+
+#include "adastab/baseline/lqr_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace baseline {
+namespace lqr_detail {
+extern template LqrDesign<double> lqr_gain<double>(const Eigen::Ref<const Mat<double>>&,
+                                                   const Eigen::Ref<const Mat<double>>&,
+                                                   const Eigen::Ref<const Mat<double>>&,
+                                                   const Eigen::Ref<const Mat<double>>&, const LqrOptions<double>&);
+extern template LqrDesign<double> lqr_gain<double>(const Eigen::Ref<const Mat<double>>&,
+                                                   const Eigen::Ref<const Mat<double>>&,
+                                                   const Eigen::Ref<const Mat<double>>&,
+                                                   const Eigen::Ref<const Mat<double>>&, double,
+                                                   const LqrOptions<double>&);
+}  // namespace lqr_detail
+extern template class Lqr<double>;
 }  // namespace baseline
 }  // namespace adastab
