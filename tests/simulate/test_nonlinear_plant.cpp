@@ -19,6 +19,9 @@
 #include "support/random_systems.hpp"
 
 namespace {
+// CVODE's CV_TOO_MUCH_WORK (cvode.h; SUNDIALS is private to the library, its
+// headers are not included by adastab's).
+constexpr int kCvTooMuchWork = -1;
 using adastab::simulate::CvodeError;
 using adastab::simulate::CvodeIntegrator;
 using adastab::simulate::CvodeOptions;
@@ -236,7 +239,7 @@ TEST(CvodeIntegrator, FailuresCarryTheCvodeFlag) {
     osc.integrate_to(10.0, y);
     FAIL() << "expected CvodeError";
   } catch (const CvodeError& e) {
-    EXPECT_EQ(e.flag(), CV_TOO_MUCH_WORK);
+    EXPECT_EQ(e.flag(), kCvTooMuchWork);
     EXPECT_NE(std::string(e.what()).find("CV_TOO_MUCH_WORK"), std::string::npos) << e.what();
   }
   // A right-hand side that is never finite: a negative flag, never NaN output.

@@ -38,45 +38,34 @@ class FunctionController final : public AdaptiveController<Scalar> {
   /// n_parameters parameters and n_measurements sensor outputs (any may be 0).
   FunctionController(Eigen::Index n, Eigen::Index m, Law law, Eigen::Index n_disturbances = 0,
                      Eigen::Index n_parameters = 0, Eigen::Index n_measurements = 0,
-                     std::string name = "FunctionController")
-      : Base(check_size("n", n), check_size("m", m), check_size("n_disturbances", n_disturbances),
-             check_size("n_parameters", n_parameters)),
-        law_(std::move(law)), name_(std::move(name)) {
-    if (!law_) throw InvalidArgument("law", "must be callable");
-    this->set_measurement_size(check_size("n_measurements", n_measurements));
-  }
+                     std::string name = "FunctionController");
 
   /// u = -K x (the library's sign convention).
-  static FunctionController state_feedback(const Matrix& K, std::string name = "StateFeedback") {
-    if (K.size() == 0) throw DimensionError("K", "must not be empty");
-    require_finite("K", K);
-    return FunctionController(
-        K.cols(), K.rows(), [K](const Input& in, Eigen::Ref<Vector> u) { u.noalias() = -K * in.state; }, 0, 0,
-        0, std::move(name));
-  }
+  static FunctionController state_feedback(const Matrix& K, std::string name = "StateFeedback");
 
   /// u = signal(t), reading no measurement.
   static FunctionController open_loop(Eigen::Index m, std::function<void(Scalar t, Eigen::Ref<Vector> u)> signal,
-                                      std::string name = "OpenLoop") {
-    if (!signal) throw InvalidArgument("signal", "must be callable");
-    return FunctionController(
-        0, m, [signal](const Input& in, Eigen::Ref<Vector> u) { signal(in.time, u); }, 0, 0, 0, std::move(name));
-  }
+                                      std::string name = "OpenLoop");
 
-  const char* name() const noexcept override { return name_.c_str(); }
+  const char* name() const noexcept override;
 
  protected:
-  void compute_control(const Input& in, Eigen::Ref<Vector> u) override { law_(in, u); }
-  void fallback_control(const Input&, Eigen::Ref<Vector> u) override { u.setZero(); }
+  void compute_control(const Input& in, Eigen::Ref<Vector> u) override;
+  void fallback_control(const Input& in, Eigen::Ref<Vector> u) override;
 
  private:
-  static Eigen::Index check_size(const char* what, Eigen::Index v) {
-    if (v < 0) throw DimensionError(what, "must be >= 0");
-    return v;
-  }
+  static Eigen::Index check_size(const char* what, Eigen::Index v);
   Law law_;
   std::string name_;
 };
 
+}  // namespace simulate
+}  // namespace adastab
+
+#include "adastab/simulate/function_controller_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace simulate {
+extern template class FunctionController<double>;
 }  // namespace simulate
 }  // namespace adastab

@@ -47,9 +47,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <algorithm>
-#include <cmath>
-#include <unsupported/Eigen/MatrixFunctions>
 #include <vector>
 
 #include "adastab/core/checks.hpp"
@@ -79,27 +76,15 @@ class LinearPlant final : public Plant<Scalar> {
   };
 
   /// x' = A x + B u, y = x.
-  LinearPlant(const Matrix& A, const Matrix& B)
-      : LinearPlant(A, B, Matrix::Zero(A.rows(), 0)) {}
+  LinearPlant(const Matrix& A, const Matrix& B);
   /// x' = A x + B u + Bz z, y = x.
-  LinearPlant(const Matrix& A, const Matrix& B, const Matrix& Bz)
-      : LinearPlant(A, B, Bz, Matrix::Identity(A.rows(), A.rows()), Matrix::Zero(A.rows(), B.cols()),
-                    Matrix::Zero(A.rows(), Bz.cols())) {}
+  LinearPlant(const Matrix& A, const Matrix& B, const Matrix& Bz);
   /// x' = A x + B u + Bz z, y = C x + D u + Dz z.
   LinearPlant(const Matrix& A, const Matrix& B, const Matrix& Bz, const Matrix& C, const Matrix& D,
-              const Matrix& Dz)
-      : Base(checked_rows(A), B.cols(), Bz.cols(), C.rows()) {
-    check_all(A, B, Bz, C, D, Dz);
-    A_ = A, B_ = B, Bz_ = Bz, C_ = C, D_ = D, Dz_ = Dz;
-    const Eigen::Index p = xi_size();
-    xi_ = Vector::Zero(p);
-    Wxi_ = Vector::Zero(p);
-    x_next_ = Vector::Zero(this->state_size());
-    cache_.reserve(kCacheSize);
-  }
+              const Matrix& Dz);
 
-  const char* name() const noexcept override { return "LinearPlant"; }
-  bool is_linear() const noexcept override { return true; }
+  const char* name() const noexcept override;
+  bool is_linear() const noexcept override;
 
   const Matrix& A() const noexcept { return A_; }
   const Matrix& B() const noexcept { return B_; }
@@ -112,179 +97,43 @@ class LinearPlant final : public Plant<Scalar> {
   /// cached exponentials are recomputed on the next step.
   /// @throws DimensionError, InvalidArgument.
   void set_matrices(const Matrix& A, const Matrix& B, const Matrix& Bz, const Matrix& C,
-                    const Matrix& D, const Matrix& Dz) {
-    check_all(A, B, Bz, C, D, Dz);
-    if (A.rows() != this->state_size() || B.cols() != this->input_size() ||
-        Bz.cols() != this->disturbance_size() || C.rows() != this->output_size())
-      throw DimensionError("A", "set_matrices must keep the plant's dimensions (n, m, n_z, n_y)");
-    A_ = A, B_ = B, Bz_ = Bz, C_ = C, D_ = D, Dz_ = Dz;
-    cache_.clear();
-  }
+                    const Matrix& D, const Matrix& Dz);
   /// New A, B, Bz (outputs unchanged). @throws DimensionError, InvalidArgument.
-  void set_matrices(const Matrix& A, const Matrix& B, const Matrix& Bz) {
-    set_matrices(A, B, Bz, C_, D_, Dz_);
-  }
+  void set_matrices(const Matrix& A, const Matrix& B, const Matrix& Bz);
   /// New A (B, Bz and outputs unchanged). @throws DimensionError, InvalidArgument.
-  void set_A(const Matrix& A) { set_matrices(A, B_, Bz_, C_, D_, Dz_); }
+  void set_A(const Matrix& A);
 
   /// The exact step map for h (computed on first use, then cached).
   /// @throws InvalidArgument when h is not finite and > 0.
-  const Discretization& discretization(Scalar h) {
-    require_positive("h", h);
-    return lookup(h);
-  }
+  const Discretization& discretization(Scalar h);
   /// Precomputes the step of length h so that the first advance() with it
   /// does not allocate.
-  void prepare(Scalar h) override { (void)discretization(h); }
+  void prepare(Scalar h) override;
 
-  void derivative(Scalar, const ConstRef& x, const ConstRef& u, const ConstRef& z,
-                  Eigen::Ref<Vector> dx) const override {
-    dx.noalias() = A_ * x;
-    if (B_.cols() > 0) dx.noalias() += B_ * u;
-    if (Bz_.cols() > 0) dx.noalias() += Bz_ * z;
-  }
+  void derivative(Scalar t, const ConstRef& x, const ConstRef& u, const ConstRef& z,
+                  Eigen::Ref<Vector> dx) const override;
 
  protected:
-  Scalar do_advance(Scalar, Scalar h, const ConstRef& u, const ConstRef& z0, const ConstRef& z1,
-                    Eigen::Ref<Vector> x) override {
-    const Discretization& d = lookup(h);
-    const Eigen::Index n = this->state_size(), m = this->input_size(), nz = this->disturbance_size();
-    xi_.head(n) = x;
-    xi_.segment(n, m) = u;
-    xi_.segment(n + m, nz) = z0;
-    xi_.tail(nz) = (z1 - z0) / h;
-    x_next_.noalias() = d.Phi * xi_;
-    Scalar cost = Scalar(0);
-    if (d.has_cost) {
-      Wxi_.noalias() = d.W.template selfadjointView<Eigen::Lower>() * xi_;
-      // W is PSD: a negative value is roundoff of a (near) zero integral.
-      cost = std::max(Scalar(0), xi_.dot(Wxi_));
-    }
-    x = x_next_;
-    return cost;
-  }
+  Scalar do_advance(Scalar t, Scalar h, const ConstRef& u, const ConstRef& z0, const ConstRef& z1,
+                    Eigen::Ref<Vector> x) override;
 
-  void do_output(Scalar, const ConstRef& x, const ConstRef& u, const ConstRef& z,
-                 Eigen::Ref<Vector> y) const override {
-    if (y.size() == 0) return;
-    y.noalias() = C_ * x;
-    if (D_.cols() > 0) y.noalias() += D_ * u;
-    if (Dz_.cols() > 0) y.noalias() += Dz_ * z;
-  }
+  void do_output(Scalar t, const ConstRef& x, const ConstRef& u, const ConstRef& z,
+                 Eigen::Ref<Vector> y) const override;
 
-  void on_cost_weights_changed() override { cache_.clear(); }
+  void on_cost_weights_changed() override;
 
  private:
   static constexpr std::size_t kCacheSize = 8;
 
-  static Eigen::Index checked_rows(const Matrix& A) {
-    require_square("A", A);
-    return A.rows();
-  }
-
+  static Eigen::Index checked_rows(const Matrix& A);
   static void check_all(const Matrix& A, const Matrix& B, const Matrix& Bz, const Matrix& C,
-                        const Matrix& D, const Matrix& Dz) {
-    require_square("A", A);
-    const Eigen::Index n = A.rows(), m = B.cols(), nz = Bz.cols(), ny = C.rows();
-    require_size("B", B, n, m);
-    require_size("Bz", Bz, n, nz);
-    require_size("C", C, ny, n);
-    require_size("D", D, ny, m);
-    require_size("Dz", Dz, ny, nz);
-    require_finite("A", A);
-    require_finite("B", B);
-    require_finite("Bz", Bz);
-    require_finite("C", C);
-    require_finite("D", D);
-    require_finite("Dz", Dz);
-  }
-
-  Eigen::Index xi_size() const {
-    return this->state_size() + this->input_size() + 2 * this->disturbance_size();
-  }
-
-  static Scalar l1_norm(const Matrix& M) {
-    return M.size() == 0 ? Scalar(0) : M.cwiseAbs().colwise().sum().maxCoeff();
-  }
+                        const Matrix& D, const Matrix& Dz);
+  Eigen::Index xi_size() const;
+  static Scalar l1_norm(const Matrix& M);
   /// Power of two p <= 1 with p * value <= target (exact scaling).
-  static Scalar pow2_downscale(Scalar value, Scalar target) {
-    if (!(value > target) || !(target > Scalar(0))) return Scalar(1);
-    const int e = static_cast<int>(std::ceil(std::log2(static_cast<double>(value / target))));
-    return std::ldexp(Scalar(1), -e);
-  }
-
-  const Discretization& lookup(Scalar h) {
-    for (const Discretization& d : cache_)
-      if (d.h == h) return d;
-    Discretization d = compute(h);
-    if (cache_.size() < kCacheSize) {
-      cache_.push_back(std::move(d));
-      return cache_.back();
-    }
-    Discretization& slot = cache_[next_slot_];
-    next_slot_ = (next_slot_ + 1) % kCacheSize;
-    slot = std::move(d);
-    return slot;
-  }
-
-  Discretization compute(Scalar h) const {
-    const Eigen::Index n = this->state_size(), m = this->input_size(), nz = this->disturbance_size();
-    const Eigen::Index p = xi_size();
-    const Matrix& Q = this->cost_Q();
-
-    // Balance: xi = Dg xi_s, Dg = diag(I, sb I, sz I, sz I), F_s = Dg^-1 F Dg.
-    const Scalar normA = l1_norm(A_);
-    const Scalar target = normA > Scalar(0) ? normA : Scalar(1) / h;
-    const Scalar sb = pow2_downscale(l1_norm(B_), target);
-    const Scalar sz = pow2_downscale(l1_norm(Bz_), target);
-    Matrix F = Matrix::Zero(p, p);
-    F.topLeftCorner(n, n) = A_;
-    F.block(0, n, n, m) = sb * B_;
-    F.block(0, n + m, n, nz) = sz * Bz_;
-    F.block(n + m, n + m + nz, nz, nz).setIdentity();
-
-    Vector dg(p);
-    dg.head(n).setOnes();
-    dg.segment(n, m).setConstant(sb);
-    dg.tail(2 * nz).setConstant(sz);
-
-    Discretization d;
-    d.h = h;
-    const Matrix hF = h * F;
-    const Matrix E = hF.exp();
-    // Phi_x = first block row of Dg E Dg^-1 (the x rows of Dg are 1).
-    d.Phi = E.topRows(n) * dg.cwiseInverse().asDiagonal();
-
-    d.has_cost = Q.size() > 0 && Q.cwiseAbs().maxCoeff() > Scalar(0);
-    if (d.has_cost) {
-      const Scalar normF = l1_norm(F);
-      const Scalar sq = pow2_downscale(l1_norm(Q), normF > Scalar(0) ? normF : Scalar(1) / h);
-      // tau = h / 2^s with ||F tau||_1 <= 1/2.
-      int s = 0;
-      while (s < 200 && normF * std::ldexp(h, -s) > Scalar(0.5)) ++s;
-      const Scalar tau = std::ldexp(h, -s);
-      Matrix M = Matrix::Zero(2 * p, 2 * p);
-      M.topLeftCorner(p, p) = -tau * F.transpose();
-      M.block(0, p, n, n) = (tau * sq) * Q;
-      M.bottomRightCorner(p, p) = tau * F;
-      const Matrix G = M.exp();
-      Matrix Phi = G.bottomRightCorner(p, p);
-      Matrix W = Phi.transpose() * G.topRightCorner(p, p);
-      W = ((W + W.transpose()) / Scalar(2)).eval();
-      for (int k = 0; k < s; ++k) {
-        W += Phi.transpose() * W * Phi;
-        W = ((W + W.transpose()) / Scalar(2)).eval();
-        Phi = (Phi * Phi).eval();
-      }
-      // Unscale: W = Dg^-1 W_s Dg^-1 / sq.
-      const Vector di = dg.cwiseInverse();
-      d.W = di.asDiagonal() * W * di.asDiagonal();
-      d.W /= sq;
-    } else {
-      d.W = Matrix::Zero(p, p);
-    }
-    return d;
-  }
+  static Scalar pow2_downscale(Scalar value, Scalar target);
+  const Discretization& lookup(Scalar h);
+  Discretization compute(Scalar h) const;
 
   Matrix A_, B_, Bz_, C_, D_, Dz_;
   std::vector<Discretization> cache_;
@@ -292,5 +141,13 @@ class LinearPlant final : public Plant<Scalar> {
   Vector xi_, Wxi_, x_next_;
 };
 
+}  // namespace simulate
+}  // namespace adastab
+
+#include "adastab/simulate/linear_plant_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace simulate {
+extern template class LinearPlant<double>;
 }  // namespace simulate
 }  // namespace adastab

@@ -71,7 +71,6 @@
 #include <functional>
 #include <limits>
 #include <random>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -103,18 +102,8 @@ enum class SimulationStatus {
   CallbackFailed,    ///< a signal, sensor, event or observer callback threw
 };
 
-inline const char* to_string(SimulationStatus s) noexcept {
-  switch (s) {
-    case SimulationStatus::Completed: return "completed";
-    case SimulationStatus::Diverged: return "diverged";
-    case SimulationStatus::NonFiniteState: return "non-finite state";
-    case SimulationStatus::IntegratorFailed: return "integrator failed";
-    case SimulationStatus::PlantFailed: return "plant failed";
-    case SimulationStatus::ControllerFailed: return "controller failed";
-    case SimulationStatus::CallbackFailed: return "callback failed";
-  }
-  return "unknown";
-}
+/// The status as a short phrase ("completed", "diverged", ...).
+const char* to_string(SimulationStatus s) noexcept;
 
 template <typename Scalar>
 struct LoopOptions {
@@ -199,44 +188,20 @@ class SampledDataLoop {
 
   /// @throws DimensionError, InvalidArgument (see the header comment).
   SampledDataLoop(Plant<Scalar>& plant, AdaptiveController<Scalar>& controller,
-                  LoopOptions<Scalar> options)
-      : plant_(plant), controller_(controller), opt_(std::move(options)) {
-    validate_options();
-  }
+                  LoopOptions<Scalar> options);
 
-  SampledDataLoop& set_disturbance(DisturbanceSignal f) { disturbance_ = std::move(f); return *this; }
-  SampledDataLoop& set_disturbance_sensor(DisturbanceSensor f) { dist_sensor_ = std::move(f); return *this; }
-  SampledDataLoop& set_parameter_sensor(ParameterSensor f) { param_sensor_ = std::move(f); return *this; }
-  SampledDataLoop& set_state_sensor(StateSensor f) { state_sensor_ = std::move(f); return *this; }
-  SampledDataLoop& set_observer(Observer f) { observer_ = std::move(f); return *this; }
+  SampledDataLoop& set_disturbance(DisturbanceSignal f);
+  SampledDataLoop& set_disturbance_sensor(DisturbanceSensor f);
+  SampledDataLoop& set_parameter_sensor(ParameterSensor f);
+  SampledDataLoop& set_state_sensor(StateSensor f);
+  SampledDataLoop& set_observer(Observer f);
 
   /// @throws InvalidArgument (time outside [start, end], no action),
   ///         DimensionError (reset state size).
-  SampledDataLoop& add_event(Event<Scalar> e) {
-    if (!(std::isfinite(static_cast<double>(e.time)) && e.time >= opt_.start_time && e.time <= opt_.end_time))
-      throw InvalidArgument("event.time", "must lie in [start_time, end_time]");
-    if (!e.change && e.reset_state.size() == 0)
-      throw InvalidArgument("event", "must change parameters or reset the state");
-    if (e.reset_state.size() != 0) {
-      require_size("event.reset_state", e.reset_state, plant_.state_size(), 1);
-      require_finite("event.reset_state", e.reset_state);
-    }
-    events_.push_back(std::move(e));
-    return *this;
-  }
+  SampledDataLoop& add_event(Event<Scalar> e);
   SampledDataLoop& add_parameter_change(Scalar time, std::function<void(Plant<Scalar>&)> change,
-                                        std::string label = "parameter change") {
-    if (!change) throw InvalidArgument("change", "must be callable");
-    Event<Scalar> e;
-    e.time = time, e.change = std::move(change), e.label = std::move(label);
-    return add_event(std::move(e));
-  }
-  SampledDataLoop& add_state_reset(Scalar time, const Vector& x, std::string label = "state reset") {
-    Event<Scalar> e;
-    e.time = time, e.reset_state = x, e.label = std::move(label);
-    if (x.size() == 0) throw DimensionError("x", "reset state must not be empty");
-    return add_event(std::move(e));
-  }
+                                        std::string label = "parameter change");
+  SampledDataLoop& add_state_reset(Scalar time, const Vector& x, std::string label = "state reset");
 
   const LoopOptions<Scalar>& options() const noexcept { return opt_; }
   /// Number of controller samples of a run (N: rows = N + 1).
@@ -245,127 +210,7 @@ class SampledDataLoop {
   /// Simulates from plant.state() at start_time to end_time.
   /// @throws DimensionError, InvalidArgument for inconsistent setup (before
   /// anything is simulated); never during the run (see the status).
-  SimulationResult<Scalar> run() {
-    setup();
-    SimulationResult<Scalar> res;
-    res.record.configure(n_, m_, nz_, ny_, nd_, steps_ + 1);
-    res.events.reserve(events_.size());
-    ProgressReporter progress(opt_.progress_label, steps_, opt_.show_progress);
-
-    std::size_t next_event = 0;
-    Scalar Jx = Scalar(0), Eu = Scalar(0);
-    Scalar interval_cost = std::numeric_limits<Scalar>::quiet_NaN();
-    double time_sum = 0, time_max = 0;
-    int cur = 0;
-    u_prev_ = u_init_;
-    const Scalar tol = opt_.sample_time * Scalar(1e-9);
-
-    auto stop = [&](SimulationStatus s, const std::string& msg) {
-      res.status = s;
-      res.message = msg;
-    };
-
-    bool ok = true;
-    // z(t_0)
-    if (!eval_disturbance(opt_.start_time, z_k_, res)) ok = false;
-
-    for (Eigen::Index k = 0; ok && k <= steps_; ++k) {
-      const Scalar tk = time_at(k);
-      // 1. events at t_k
-      while (next_event < sorted_.size() && sorted_[next_event].time <= tk + tol) {
-        if (!apply_event(sorted_[next_event], tk, Jx, Eu, res)) { ok = false; break; }
-        ++next_event;
-      }
-      if (!ok) break;
-      const Vector& x = plant_.state();
-      if (!x.allFinite()) {
-        stop(SimulationStatus::NonFiniteState, "state not finite at t = " + fmt(tk));
-        break;
-      }
-      // 2. sample the plant
-      try {
-        plant_.output(tk, u_prev_, z_k_, y_);
-      } catch (const std::exception& e) {
-        stop(SimulationStatus::PlantFailed, std::string("plant output at t = ") + fmt(tk) + ": " + e.what());
-        break;
-      }
-      // 3. measurements
-      Packet& pk = packets_[cur];
-      if (!measure(tk, x, pk, interval_cost, res)) break;
-      const Packet& given = (opt_.sensor_delay && k > 0) ? packets_[1 - cur] : pk;
-      // 4. record and divergence check
-      res.record.append(tk, x, u_prev_, z_k_, y_, given.d, Jx, Eu, false);
-      res.stop_time = tk;
-      const Scalar xmax = x.size() ? x.cwiseAbs().maxCoeff() : Scalar(0);
-      if (xmax > opt_.divergence_threshold) {
-        stop(SimulationStatus::Diverged, "||x||_inf = " + fmt(xmax) + " exceeded the divergence threshold " +
-                                             fmt(opt_.divergence_threshold) + " at t = " + fmt(tk));
-        break;
-      }
-      if (k == steps_) break;
-      // 5. controller
-      try {
-        const ControllerInput<Scalar> in(tk, given.x, given.d, given.gamma, given.cost, given.y);
-        u_ = controller_.update(in);
-      } catch (const std::exception& e) {
-        stop(SimulationStatus::ControllerFailed, std::string("controller '") + controller_.name() +
-                                                     "' at t = " + fmt(tk) + ": " + e.what());
-        break;
-      }
-      saturate(u_);
-      res.record.set_last_control(u_);
-      res.record.set_last_fallback(controller_.diagnostics().fallback_active);
-      const double dt = controller_.diagnostics().last_update_seconds;
-      time_sum += dt;
-      time_max = std::max(time_max, dt);
-      ++res.controller_updates;
-      if (observer_) {
-        try {
-          observer_(k, tk, x, u_);
-        } catch (const std::exception& e) {
-          stop(SimulationStatus::CallbackFailed, std::string("observer at t = ") + fmt(tk) + ": " + e.what());
-          break;
-        }
-      }
-      progress.update(k, static_cast<double>(tk));
-      // 6. advance to t_{k+1}
-      const Scalar tk1 = time_at(k + 1);
-      const Scalar hk = (k + 1 == steps_) ? last_step_ : opt_.sample_time;
-      if (!eval_disturbance(tk1, z_next_, res)) break;
-      if (opt_.disturbance_hold == DisturbanceHold::FirstOrder)
-        z_end_ = z_next_;
-      else
-        z_end_ = z_k_;
-      Scalar s = tk;
-      z_s_ = z_k_;
-      Scalar cost_sum = Scalar(0);
-      bool step_ok = true;
-      // events strictly inside (t_k, t_{k+1}) split the step
-      while (next_event < sorted_.size() && sorted_[next_event].time < tk1 - tol) {
-        const Event<Scalar>& e = sorted_[next_event];
-        const Scalar te = e.time;
-        z_e_ = z_k_ + ((te - tk) / hk) * (z_end_ - z_k_);
-        if (!advance(s, te - s, z_s_, z_e_, cost_sum, Jx, Eu, res)) { step_ok = false; break; }
-        if (!apply_event(e, te, Jx, Eu, res)) { step_ok = false; break; }
-        ++next_event;
-        s = te;
-        z_s_ = z_e_;
-      }
-      if (!step_ok) break;
-      const Scalar rest = (s == tk) ? hk : tk1 - s;
-      if (!advance(s, rest, z_s_, z_end_, cost_sum, Jx, Eu, res)) break;
-      interval_cost = cost_sum;
-      z_k_ = z_next_;
-      u_prev_ = u_;
-      cur = 1 - cur;
-    }
-    progress.finish(res.record.size(), static_cast<double>(res.stop_time));
-    if (res.controller_updates > 0) {
-      res.update_time_mean_us = 1e6 * time_sum / static_cast<double>(res.controller_updates);
-      res.update_time_max_us = 1e6 * time_max;
-    }
-    return res;
-  }
+  SimulationResult<Scalar> run();
 
  private:
   struct Packet {
@@ -373,219 +218,18 @@ class SampledDataLoop {
     Scalar cost = std::numeric_limits<Scalar>::quiet_NaN();
   };
 
-  static std::string fmt(Scalar v) {
-    std::ostringstream s;
-    s.precision(6);
-    s << static_cast<long double>(v);
-    return s.str();
-  }
-
-  Scalar time_at(Eigen::Index k) const {
-    return k >= steps_ ? opt_.end_time : opt_.start_time + static_cast<Scalar>(k) * opt_.sample_time;
-  }
-
-  static void check_noise(const char* name, const Vector& s, Eigen::Index channels) {
-    if (s.size() == 0) return;
-    if (s.size() != 1 && s.size() != channels)
-      throw DimensionError(name, "must be empty, of size 1 or of size " + std::to_string(channels) + " (is " +
-                                     std::to_string(s.size()) + ")");
-    if (!s.allFinite() || (s.array() < Scalar(0)).any())
-      throw InvalidArgument(name, "must have finite entries >= 0");
-  }
-
-  void validate_options() {
-    const Eigen::Index m = plant_.input_size();
-    require_positive("options.sample_time", opt_.sample_time);
-    if (!std::isfinite(static_cast<double>(opt_.start_time)))
-      throw InvalidArgument("options.start_time", "must be finite");
-    if (!(std::isfinite(static_cast<double>(opt_.end_time)) && opt_.end_time > opt_.start_time))
-      throw InvalidArgument("options.end_time", "must be finite and > start_time");
-    if (opt_.u_min.size() != 0) require_size("options.u_min", opt_.u_min, m, 1);
-    if (opt_.u_max.size() != 0) require_size("options.u_max", opt_.u_max, m, 1);
-    if (opt_.u_min.hasNaN()) throw InvalidArgument("options.u_min", "must not contain NaN");
-    if (opt_.u_max.hasNaN()) throw InvalidArgument("options.u_max", "must not contain NaN");
-    if (opt_.u_min.size() != 0 && opt_.u_max.size() != 0 && (opt_.u_min.array() > opt_.u_max.array()).any())
-      throw InvalidArgument("options.u_min", "must be <= options.u_max componentwise");
-    if (!(opt_.divergence_threshold > Scalar(0)))
-      throw InvalidArgument("options.divergence_threshold", "must be > 0 (may be +inf)");
-    if (opt_.initial_control.size() != 0) {
-      require_size("options.initial_control", opt_.initial_control, m, 1);
-      require_finite("options.initial_control", opt_.initial_control);
-    }
-    // Throws on bad weights (sizes, symmetry, definiteness) now, not at run().
-    const Eigen::Index n = plant_.state_size();
-    if (opt_.Q.size() != 0) require_size("options.Q", opt_.Q, n, n);
-    if (opt_.R.size() != 0) require_size("options.R", opt_.R, m, m);
-    if (controller_.input_size() != m)
-      throw DimensionError("controller", std::string("'") + controller_.name() + "' has " +
-                                             std::to_string(controller_.input_size()) +
-                                             " inputs, the plant " + std::to_string(m));
-    check_noise("options.state_noise_std", opt_.state_noise_std, controller_.state_size());
-    check_noise("options.output_noise_std", opt_.output_noise_std, plant_.output_size());
-    check_noise("options.disturbance_noise_std", opt_.disturbance_noise_std, controller_.disturbance_size());
-    const Scalar span = (opt_.end_time - opt_.start_time) / opt_.sample_time;
-    if (!(span < Scalar(1e12))) throw InvalidArgument("options.sample_time", "gives too many steps");
-    steps_ = static_cast<Eigen::Index>(std::ceil(static_cast<double>(span) - 1e-9));
-    if (steps_ < 1) steps_ = 1;
-    last_step_ = opt_.end_time - (opt_.start_time + static_cast<Scalar>(steps_ - 1) * opt_.sample_time);
-    if (std::abs(static_cast<double>(last_step_ - opt_.sample_time)) <= 1e-9 * static_cast<double>(opt_.sample_time))
-      last_step_ = opt_.sample_time;
-  }
-
-  void setup() {
-    validate_options();
-    n_ = plant_.state_size(), m_ = plant_.input_size(), nz_ = plant_.disturbance_size(), ny_ = plant_.output_size();
-    const Eigen::Index ncx = controller_.state_size(), ncy = controller_.measurement_size();
-    nd_ = controller_.disturbance_size();
-    const Eigen::Index np = controller_.parameter_size();
-    const std::string cname = std::string("'") + controller_.name() + "'";
-    if (!state_sensor_ && ncx != 0 && ncx != n_)
-      throw DimensionError("controller", cname + " reads " + std::to_string(ncx) + " states, the plant has " +
-                                             std::to_string(n_) + "; set a state sensor");
-    if (ncy != 0 && ncy != ny_)
-      throw DimensionError("controller", cname + " reads " + std::to_string(ncy) + " outputs, the plant has " +
-                                             std::to_string(ny_));
-    if (!dist_sensor_ && nd_ != 0 && nd_ != nz_)
-      throw DimensionError("controller", cname + " reads " + std::to_string(nd_) +
-                                             " disturbance samples, the plant has " + std::to_string(nz_) +
-                                             " disturbance inputs; set a disturbance sensor");
-    if (np > 0 && !param_sensor_)
-      throw InvalidArgument("parameter sensor", cname + " reads " + std::to_string(np) +
-                                                    " parameters; set a parameter sensor");
-    if (nz_ > 0 && !disturbance_)
-      throw InvalidArgument("disturbance", "the plant has " + std::to_string(nz_) +
-                                               " disturbance inputs; set a disturbance signal");
-    plant_.set_cost_weights(opt_.Q.size() ? opt_.Q : Matrix::Identity(n_, n_),
-                            opt_.R.size() ? opt_.R : Matrix::Identity(m_, m_), opt_.u_offset);
-    plant_.prepare(opt_.sample_time);
-    if (last_step_ != opt_.sample_time) plant_.prepare(last_step_);
-    for (Packet& p : packets_) {
-      p.x = Vector::Zero(ncx);
-      p.y = Vector::Zero(ncy);
-      p.d = Vector::Zero(nd_);
-      p.gamma = Vector::Zero(np);
-      p.cost = std::numeric_limits<Scalar>::quiet_NaN();
-    }
-    z_k_ = Vector::Zero(nz_), z_next_ = Vector::Zero(nz_), z_end_ = Vector::Zero(nz_);
-    z_s_ = Vector::Zero(nz_), z_e_ = Vector::Zero(nz_);
-    y_ = Vector::Zero(ny_);
-    u_ = Vector::Zero(m_);
-    u_init_ = opt_.initial_control.size() ? opt_.initial_control : Vector::Zero(m_);
-    u_prev_ = u_init_;
-    auto broadcast = [](const Vector& s, Eigen::Index k) -> Vector {
-      if (s.size() == 1) return Vector::Constant(k, s(0));
-      return s;
-    };
-    sx_ = broadcast(opt_.state_noise_std, ncx);
-    sy_ = broadcast(opt_.output_noise_std, ncy > 0 ? ny_ : 0);
-    sd_ = broadcast(opt_.disturbance_noise_std, nd_);
-    if (ncy == 0) sy_.resize(0);
-    rng_.seed(opt_.noise_seed);
-    normal_.reset();
-    // Stable insertion sort by time (few events). Not std::stable_sort: its
-    // temporary buffer comes from the nothrow operator new, which the tests'
-    // allocation counter does not replace (ASan reports a new/free mismatch).
-    sorted_ = events_;
-    for (std::size_t i = 1; i < sorted_.size(); ++i)
-      for (std::size_t j = i; j > 0 && sorted_[j].time < sorted_[j - 1].time; --j) std::swap(sorted_[j], sorted_[j - 1]);
-  }
-
-  void add_noise(Eigen::Ref<Vector> v, const Vector& s) {
-    if (s.size() == 0) return;
-    for (Eigen::Index i = 0; i < v.size(); ++i)
-      if (s(i) > Scalar(0)) v(i) += s(i) * static_cast<Scalar>(normal_(rng_));
-  }
-
-  bool measure(Scalar t, const Vector& x, Packet& p, Scalar interval_cost, SimulationResult<Scalar>& res) {
-    try {
-      if (p.x.size() > 0) {
-        if (state_sensor_) state_sensor_(t, x, p.x); else p.x = x;
-        add_noise(p.x, sx_);
-      }
-      if (p.y.size() > 0) {
-        p.y = y_;
-        add_noise(p.y, sy_);
-      }
-      if (p.d.size() > 0) {
-        if (dist_sensor_) dist_sensor_(t, x, z_k_, p.d); else p.d = z_k_;
-        add_noise(p.d, sd_);
-      }
-      if (p.gamma.size() > 0) param_sensor_(t, x, p.gamma);
-    } catch (const std::exception& e) {
-      res.status = SimulationStatus::CallbackFailed;
-      res.message = std::string("sensor at t = ") + fmt(t) + ": " + e.what();
-      return false;
-    }
-    p.cost = interval_cost;
-    return true;
-  }
-
-  bool eval_disturbance(Scalar t, Vector& z, SimulationResult<Scalar>& res) {
-    if (nz_ == 0) return true;
-    try {
-      disturbance_(t, z);
-    } catch (const std::exception& e) {
-      res.status = SimulationStatus::CallbackFailed;
-      res.message = std::string("disturbance signal at t = ") + fmt(t) + ": " + e.what();
-      return false;
-    }
-    if (!z.allFinite()) {
-      res.status = SimulationStatus::CallbackFailed;
-      res.message = "disturbance signal not finite at t = " + fmt(t);
-      return false;
-    }
-    return true;
-  }
-
+  static std::string fmt(Scalar v);
+  Scalar time_at(Eigen::Index k) const;
+  static void check_noise(const char* name, const Vector& s, Eigen::Index channels);
+  void validate_options();
+  void setup();
+  void add_noise(Eigen::Ref<Vector> v, const Vector& s);
+  bool measure(Scalar t, const Vector& x, Packet& p, Scalar interval_cost, SimulationResult<Scalar>& res);
+  bool eval_disturbance(Scalar t, Vector& z, SimulationResult<Scalar>& res);
   bool advance(Scalar t, Scalar h, const Vector& z0, const Vector& z1, Scalar& interval_cost, Scalar& Jx,
-               Scalar& Eu, SimulationResult<Scalar>& res) {
-    StepCost<Scalar> c;
-    try {
-      c = plant_.advance(t, h, u_, z0, z1);
-    } catch (const NumericalError& e) {
-      res.status = SimulationStatus::IntegratorFailed;
-      res.message = std::string("plant '") + plant_.name() + "' over [" + fmt(t) + ", " + fmt(t + h) + "]: " + e.what();
-      return false;
-    } catch (const std::exception& e) {
-      res.status = SimulationStatus::PlantFailed;
-      res.message = std::string("plant '") + plant_.name() + "' over [" + fmt(t) + ", " + fmt(t + h) + "]: " + e.what();
-      return false;
-    }
-    if (!plant_.state().allFinite() || !std::isfinite(static_cast<double>(c.state_cost)) ||
-        !std::isfinite(static_cast<double>(c.input_cost))) {
-      res.status = SimulationStatus::NonFiniteState;
-      res.message = "state or cost became non-finite over [" + fmt(t) + ", " + fmt(t + h) + "]";
-      return false;
-    }
-    Jx += c.state_cost;
-    Eu += c.input_cost;
-    interval_cost += c.state_cost + c.input_cost;
-    return true;
-  }
-
-  bool apply_event(const Event<Scalar>& e, Scalar t, Scalar Jx, Scalar Eu, SimulationResult<Scalar>& res) {
-    try {
-      if (e.change) e.change(plant_);
-      if (e.reset_state.size() != 0) plant_.set_state(e.reset_state);
-      plant_.notify_discontinuity();
-    } catch (const std::exception& ex) {
-      res.status = SimulationStatus::CallbackFailed;
-      res.message = "event '" + e.label + "' at t = " + fmt(t) + ": " + ex.what();
-      return false;
-    }
-    EventRecord<Scalar> r;
-    r.time = e.time;
-    r.label = e.label;
-    r.state_cost = Jx;
-    r.input_cost = Eu;
-    res.events.push_back(std::move(r));
-    return true;
-  }
-
-  void saturate(Vector& u) const {
-    if (opt_.u_min.size() != 0) u = u.cwiseMax(opt_.u_min);
-    if (opt_.u_max.size() != 0) u = u.cwiseMin(opt_.u_max);
-  }
+               Scalar& Eu, SimulationResult<Scalar>& res);
+  bool apply_event(const Event<Scalar>& e, Scalar t, Scalar Jx, Scalar Eu, SimulationResult<Scalar>& res);
+  void saturate(Vector& u) const;
 
   Plant<Scalar>& plant_;
   AdaptiveController<Scalar>& controller_;
@@ -608,9 +252,17 @@ class SampledDataLoop {
 /// One run: SampledDataLoop(plant, controller, options).run().
 template <typename Scalar>
 SimulationResult<Scalar> simulate(Plant<Scalar>& plant, AdaptiveController<Scalar>& controller,
-                                  const LoopOptions<Scalar>& options) {
-  return SampledDataLoop<Scalar>(plant, controller, options).run();
-}
+                                  const LoopOptions<Scalar>& options);
 
+}  // namespace simulate
+}  // namespace adastab
+
+#include "adastab/simulate/loop_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace simulate {
+extern template class SampledDataLoop<double>;
+extern template SimulationResult<double> simulate<double>(Plant<double>&, AdaptiveController<double>&,
+                                                          const LoopOptions<double>&);
 }  // namespace simulate
 }  // namespace adastab

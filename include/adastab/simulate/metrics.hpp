@@ -35,9 +35,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <algorithm>
-#include <cmath>
-#include <sstream>
 #include <string>
 
 #include "adastab/core/checks.hpp"
@@ -58,89 +55,50 @@ struct CostSummary {
 };
 
 namespace metrics_detail {
+/// v with 10 significant digits, for messages.
 template <typename Scalar>
-std::string fmt(Scalar v) {
-  std::ostringstream s;
-  s.precision(10);
-  s << static_cast<long double>(v);
-  return s.str();
-}
+std::string fmt(Scalar v);
 }  // namespace metrics_detail
 
 /// Cumulative integrals from the first recorded instant to t; t must be a
 /// recorded sampling instant or an applied event's time (relative tolerance
 /// 1e-6 of the first sample spacing). @throws InvalidArgument.
 template <typename Scalar>
-CostSummary<Scalar> cost_at(const SimulationResult<Scalar>& r, Scalar t) {
-  const Recorder<Scalar>& rec = r.record;
-  if (rec.empty()) throw InvalidArgument("result", "has an empty record");
-  const auto times = rec.time();
-  const Scalar spacing = rec.size() > 1 ? times(1) - times(0) : Scalar(1);
-  const Scalar tol = Scalar(1e-6) * spacing;
-  CostSummary<Scalar> c;
-  c.t_begin = times(0);
-  c.t_end = t;
-  for (const EventRecord<Scalar>& e : r.events)
-    if (std::abs(e.time - t) <= tol) {
-      c.J_x = e.state_cost, c.E_u = e.input_cost, c.J = c.J_x + c.E_u;
-      return c;
-    }
-  const Scalar* b = times.data();
-  const Scalar* e = b + times.size();
-  const Scalar* it = std::lower_bound(b, e, t - tol);
-  if (it == e || std::abs(*it - t) > tol)
-    throw InvalidArgument("t", "= " + metrics_detail::fmt(t) +
-                                   " is neither a recorded sampling instant nor an event time (record: [" +
-                                   metrics_detail::fmt(times(0)) + ", " +
-                                   metrics_detail::fmt(times(times.size() - 1)) + "])");
-  const Eigen::Index k = it - b;
-  c.J_x = rec.state_cost()(k), c.E_u = rec.input_cost()(k), c.J = c.J_x + c.E_u;
-  return c;
-}
+CostSummary<Scalar> cost_at(const SimulationResult<Scalar>& r, Scalar t);
 
 /// Integrals over [t0, t1] (both recorded instants or event times).
 /// @throws InvalidArgument.
 template <typename Scalar>
-CostSummary<Scalar> cost_between(const SimulationResult<Scalar>& r, Scalar t0, Scalar t1) {
-  if (!(t0 <= t1)) throw InvalidArgument("t0", "must be <= t1");
-  const CostSummary<Scalar> a = cost_at(r, t0), b = cost_at(r, t1);
-  CostSummary<Scalar> c;
-  c.t_begin = t0, c.t_end = t1;
-  c.J_x = b.J_x - a.J_x, c.E_u = b.E_u - a.E_u, c.J = c.J_x + c.E_u;
-  return c;
-}
+CostSummary<Scalar> cost_between(const SimulationResult<Scalar>& r, Scalar t0, Scalar t1);
 
 /// Integrals over the whole record (to stop_time, also for a stopped run).
 /// @throws InvalidArgument (empty record).
 template <typename Scalar>
-CostSummary<Scalar> total_cost(const SimulationResult<Scalar>& r) {
-  const Recorder<Scalar>& rec = r.record;
-  if (rec.empty()) throw InvalidArgument("result", "has an empty record");
-  const Eigen::Index k = rec.size() - 1;
-  CostSummary<Scalar> c;
-  c.t_begin = rec.time()(0), c.t_end = rec.time()(k);
-  c.J_x = rec.state_cost()(k), c.E_u = rec.input_cost()(k), c.J = c.J_x + c.E_u;
-  return c;
-}
+CostSummary<Scalar> total_cost(const SimulationResult<Scalar>& r);
 
 /// R = [1 / R_DC] of Eq. (5.27): E_u = int u^2 / R_DC. @throws InvalidArgument.
 template <typename Scalar>
-Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> motor_energy_weight(Scalar R_DC) {
-  require_positive("R_DC", R_DC);
-  return Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Constant(1, 1, Scalar(1) / R_DC);
-}
+Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> motor_energy_weight(Scalar R_DC);
 
 /// Q = (2 / L) blkdiag(I_n, 0_n) of Eq. (5.79) for the beam's modal state
 /// [V_1..V_n, V_1'..V_n']. @throws InvalidArgument (n < 1, L <= 0).
 template <typename Scalar>
-Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> beam_state_weight(Eigen::Index n_modes, Scalar L) {
-  if (n_modes < 1) throw InvalidArgument("n_modes", "must be >= 1");
-  require_positive("L", L);
-  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> Q =
-      Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>::Zero(2 * n_modes, 2 * n_modes);
-  Q.topLeftCorner(n_modes, n_modes).diagonal().setConstant(Scalar(2) / L);
-  return Q;
-}
+Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> beam_state_weight(Eigen::Index n_modes, Scalar L);
 
+}  // namespace simulate
+}  // namespace adastab
+
+#include "adastab/simulate/metrics_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace simulate {
+namespace metrics_detail {
+extern template std::string fmt<double>(double);
+}  // namespace metrics_detail
+extern template CostSummary<double> cost_at<double>(const SimulationResult<double>&, double);
+extern template CostSummary<double> cost_between<double>(const SimulationResult<double>&, double, double);
+extern template CostSummary<double> total_cost<double>(const SimulationResult<double>&);
+extern template Eigen::MatrixXd motor_energy_weight<double>(double);
+extern template Eigen::MatrixXd beam_state_weight<double>(Eigen::Index, double);
 }  // namespace simulate
 }  // namespace adastab

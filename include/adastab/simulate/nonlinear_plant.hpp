@@ -17,7 +17,10 @@
 // on the order of CVODE's calls: CVODE evaluates f at trial points and
 // rejects steps). A known continuous forcing F(t) belongs in f.
 //
-// Scalar must be double (CVODE's realtype); LinearPlant covers other types.
+// Scalar must be double (CVODE's realtype and N_Vector are double); LinearPlant
+// covers other types. NonlinearPlant<double> is compiled once in the library
+// (component adastab::simulation, src/simulate/nonlinear_plant.cpp), which
+// holds the member definitions: no other Scalar can be instantiated.
 //
 // Preconditions (checked; the exception names the argument)
 // ---------------------------------------------------------
@@ -42,7 +45,7 @@ namespace simulate {
 
 template <typename Scalar = double>
 class NonlinearPlant final : public Plant<Scalar> {
-  static_assert(std::is_same<Scalar, realtype>::value,
+  static_assert(std::is_same<Scalar, double>::value,
                 "NonlinearPlant integrates with SUNDIALS CVODE, whose realtype is double");
   using Base = Plant<Scalar>;
 
@@ -62,121 +65,45 @@ class NonlinearPlant final : public Plant<Scalar> {
 
   /// Plant with y = x (n_y = n).
   NonlinearPlant(Eigen::Index n, Eigen::Index m, Eigen::Index nz, Dynamics f,
-                 const CvodeOptions& options = CvodeOptions())
-      : NonlinearPlant(n, m, nz, n, std::move(f), identity_output(), options) {}
+                 const CvodeOptions& options = CvodeOptions());
 
   /// Plant with outputs y = g(t, x, u, z) of size ny.
   NonlinearPlant(Eigen::Index n, Eigen::Index m, Eigen::Index nz, Eigen::Index ny, Dynamics f,
-                 Output g, const CvodeOptions& options = CvodeOptions())
-      : Base(n, m, nz, ny), f_(std::move(f)), g_(std::move(g)) {
-    if (!f_) throw InvalidArgument("f", "must be a callable dx = f(t, x, u, z)");
-    if (!g_) throw InvalidArgument("g", "must be a callable y = g(t, x, u, z)");
-    u_ = Vector::Zero(m);
-    z0_ = Vector::Zero(nz);
-    dz_ = Vector::Zero(nz);
-    z_ = Vector::Zero(nz);
-    Qx_ = Vector::Zero(n);
-    y_ = Vector::Zero(n + 1);
-    Jx_ = Matrix::Zero(n, n);
-    set_options(options);
-  }
+                 Output g, const CvodeOptions& options = CvodeOptions());
 
-  const char* name() const noexcept override { return "NonlinearPlant"; }
+  const char* name() const noexcept override;
 
   /// New integrator options (recreates the CVODE memory).
   /// @throws DimensionError, InvalidArgument.
-  void set_options(const CvodeOptions& options) {
-    const Eigen::Index n = this->state_size();
-    if (options.absolute_tolerances.size() != 0)
-      require_size("options.absolute_tolerances", options.absolute_tolerances, n, 1);
-    CvodeOptions aug = options;
-    // The cost component is integrated with the state (error-controlled).
-    aug.absolute_tolerances.resize(n + 1);
-    if (options.absolute_tolerances.size() != 0)
-      aug.absolute_tolerances.head(n) = options.absolute_tolerances;
-    else
-      aug.absolute_tolerances.head(n).setConstant(options.absolute_tolerance);
-    aug.absolute_tolerances(n) = cost_atol_;
-    auto integ = std::make_unique<CvodeIntegrator>(
-        n + 1, [this](double t, const Eigen::Ref<const Vector>& y, Eigen::Ref<Vector> dy) { rhs(t, y, dy); },
-        aug, jac_ ? jacobian_callback() : CvodeIntegrator::Jacobian());
-    integ_ = std::move(integ);
-    options_ = options;
-  }
+  void set_options(const CvodeOptions& options);
   const CvodeOptions& options() const noexcept { return options_; }
 
   /// Absolute tolerance of the cost integral int x'Q x (default 1e-10).
   /// @throws InvalidArgument unless finite and > 0.
-  void set_cost_absolute_tolerance(double atol) {
-    require_positive("atol", atol);
-    cost_atol_ = atol;
-    set_options(options_);
-  }
+  void set_cost_absolute_tolerance(double atol);
 
   /// Installs the analytic Jacobian df/dx (empty: CVODE's difference quotients).
-  void set_jacobian(StateJacobian J) {
-    jac_ = std::move(J);
-    integ_->set_jacobian(jac_ ? jacobian_callback() : CvodeIntegrator::Jacobian());
-  }
+  void set_jacobian(StateJacobian J);
 
   /// Replaces f (a parameter change event; the integrator restarts anyway).
-  void set_dynamics(Dynamics f) {
-    if (!f) throw InvalidArgument("f", "must be a callable dx = f(t, x, u, z)");
-    f_ = std::move(f);
-  }
+  void set_dynamics(Dynamics f);
 
-  CvodeStats integrator_stats() const { return integ_->stats(); }
+  CvodeStats integrator_stats() const;
 
   void derivative(Scalar t, const ConstRef& x, const ConstRef& u, const ConstRef& z,
-                  Eigen::Ref<Vector> dx) const override {
-    f_(t, x, u, z, dx);
-  }
+                  Eigen::Ref<Vector> dx) const override;
 
  protected:
   Scalar do_advance(Scalar t, Scalar h, const ConstRef& u, const ConstRef& z0, const ConstRef& z1,
-                    Eigen::Ref<Vector> x) override {
-    const Eigen::Index n = this->state_size();
-    t_begin_ = t;
-    u_ = u;
-    z0_ = z0;
-    dz_ = (z1 - z0) / h;
-    y_.head(n) = x;
-    y_(n) = Scalar(0);
-    integ_->reinit(t, y_);
-    integ_->integrate_to(t + h, y_);
-    x = y_.head(n);
-    return std::max(Scalar(0), y_(n));
-  }
+                    Eigen::Ref<Vector> x) override;
 
   void do_output(Scalar t, const ConstRef& x, const ConstRef& u, const ConstRef& z,
-                 Eigen::Ref<Vector> y) const override {
-    g_(t, x, u, z, y);
-  }
+                 Eigen::Ref<Vector> y) const override;
 
  private:
-  static Output identity_output() {
-    return [](Scalar, const ConstRef& x, const ConstRef&, const ConstRef&, Eigen::Ref<Vector> y) { y = x; };
-  }
-
-  void rhs(double t, const Eigen::Ref<const Vector>& y, Eigen::Ref<Vector> dy) {
-    const Eigen::Index n = this->state_size();
-    z_ = z0_ + (t - t_begin_) * dz_;
-    f_(t, y.head(n), u_, z_, dy.head(n));
-    Qx_.noalias() = this->cost_Q() * y.head(n);
-    dy(n) = y.head(n).dot(Qx_);
-  }
-
-  CvodeIntegrator::Jacobian jacobian_callback() {
-    return [this](double t, const Eigen::Ref<const Vector>& y, Eigen::Ref<Eigen::MatrixXd> J) {
-      const Eigen::Index n = this->state_size();
-      z_ = z0_ + (t - t_begin_) * dz_;
-      jac_(t, y.head(n), u_, z_, Jx_);
-      J.topLeftCorner(n, n) = Jx_;
-      J.col(n).setZero();
-      Qx_.noalias() = this->cost_Q() * y.head(n);
-      J.row(n).head(n) = Scalar(2) * Qx_.transpose();  // d(x'Qx)/dx, Q symmetric
-    };
-  }
+  static Output identity_output();
+  void rhs(double t, const Eigen::Ref<const Vector>& y, Eigen::Ref<Vector> dy);
+  CvodeIntegrator::Jacobian jacobian_callback();
 
   Dynamics f_;
   Output g_;
@@ -188,6 +115,9 @@ class NonlinearPlant final : public Plant<Scalar> {
   Vector u_, z0_, dz_, z_, Qx_, y_;
   Matrix Jx_;
 };
+
+// The member definitions are in the library only (double is the one Scalar).
+extern template class NonlinearPlant<double>;
 
 }  // namespace simulate
 }  // namespace adastab

@@ -76,41 +76,21 @@ class Plant {
   Eigen::Index input_size() const noexcept { return m_; }
   Eigen::Index disturbance_size() const noexcept { return nz_; }
   Eigen::Index output_size() const noexcept { return ny_; }
-  virtual const char* name() const noexcept { return "plant"; }
+  virtual const char* name() const noexcept;
   /// True when f and g are linear time-invariant in (x, u, z) (advanced exactly).
-  virtual bool is_linear() const noexcept { return false; }
+  virtual bool is_linear() const noexcept;
 
   /// x at the current time.
   const Vector& state() const noexcept { return x_; }
   /// Replaces the state (initial condition or a reset at an event time).
   /// @throws DimensionError, InvalidArgument (non-finite entry).
-  void set_state(const ConstRef& x) {
-    require_size("x", x, n_, 1);
-    require_finite("x", x);
-    x_ = x;
-    on_discontinuity();
-  }
+  void set_state(const ConstRef& x);
 
   /// Metric weights of the integrals returned by advance():
   /// J_x = int x'Q x dt, E_u = int (u + u_offset)' R (u + u_offset) dt.
   /// Defaults: Q = I_n, R = I_m, u_offset = 0.
   /// @throws DimensionError, InvalidArgument (non-finite, not symmetric PSD).
-  void set_cost_weights(const Matrix& Q, const Matrix& R, const Vector& u_offset = Vector()) {
-    require_size("Q", Q, n_, n_);
-    require_size("R", R, m_, m_);
-    require_finite("Q", Q);
-    require_finite("R", R);
-    require_positive_semidefinite("Q", Q);
-    require_positive_semidefinite("R", R);
-    if (u_offset.size() != 0) {
-      require_size("u_offset", u_offset, m_, 1);
-      require_finite("u_offset", u_offset);
-    }
-    Q_ = (Q + Q.transpose()) / Scalar(2);
-    R_ = (R + R.transpose()) / Scalar(2);
-    u_offset_ = u_offset.size() != 0 ? u_offset : Vector::Zero(m_);
-    on_cost_weights_changed();
-  }
+  void set_cost_weights(const Matrix& Q, const Matrix& R, const Vector& u_offset = Vector());
   const Matrix& cost_Q() const noexcept { return Q_; }
   const Matrix& cost_R() const noexcept { return R_; }
   const Vector& cost_u_offset() const noexcept { return u_offset_; }
@@ -119,38 +99,16 @@ class Plant {
   /// between z_begin and z_end; returns the exact metric integrals over the
   /// interval. @throws DimensionError, InvalidArgument, NumericalError.
   StepCost<Scalar> advance(Scalar t, Scalar h, const ConstRef& u, const ConstRef& z_begin,
-                           const ConstRef& z_end) {
-    require_positive("h", h);
-    require_size("u", u, m_, 1);
-    require_size("z_begin", z_begin, nz_, 1);
-    require_size("z_end", z_end, nz_, 1);
-    StepCost<Scalar> c;
-    c.state_cost = do_advance(t, h, u, z_begin, z_end, x_);
-    if (m_ > 0) {
-      u_work_.noalias() = u + u_offset_;
-      Ru_work_.noalias() = R_ * u_work_;
-      c.input_cost = h * u_work_.dot(Ru_work_);
-    }
-    return c;
-  }
+                           const ConstRef& z_end);
 
   /// Sensor outputs y = g(t, x, u, z) at the current state.
   /// @throws DimensionError.
-  void output(Scalar t, const ConstRef& u, const ConstRef& z, Eigen::Ref<Vector> y) const {
-    require_size("u", u, m_, 1);
-    require_size("z", z, nz_, 1);
-    require_size("y", y, ny_, 1);
-    do_output(t, x_, u, z, y);
-  }
+  void output(Scalar t, const ConstRef& u, const ConstRef& z, Eigen::Ref<Vector> y) const;
 
   /// Continuous dynamics dx = f(t, x, u, z), for plants that have them (an
   /// external stepping plant may not: it throws InvalidArgument).
   virtual void derivative(Scalar t, const ConstRef& x, const ConstRef& u, const ConstRef& z,
-                          Eigen::Ref<Vector> dx) const {
-    (void)t, (void)x, (void)u, (void)z, (void)dx;
-    throw InvalidArgument("plant", std::string("'") + name() +
-                                       "' has no continuous dynamics f (it advances itself)");
-  }
+                          Eigen::Ref<Vector> dx) const;
 
   /// Tells the plant that its parameters changed (an event): an integrator
   /// with history restarts, a cached exponential is recomputed.
@@ -159,22 +117,10 @@ class Plant {
   /// Precomputes what a step of length h needs (LinearPlant: the
   /// exponentials), so that the stepping loop does not allocate. The loop
   /// calls it before the first step. @throws InvalidArgument (h <= 0).
-  virtual void prepare(Scalar h) { require_positive("h", h); }
+  virtual void prepare(Scalar h);
 
  protected:
-  Plant(Eigen::Index n, Eigen::Index m, Eigen::Index nz, Eigen::Index ny)
-      : n_(n), m_(m), nz_(nz), ny_(ny) {
-    if (n < 1) throw DimensionError("n", "(state size) must be >= 1");
-    if (m < 0) throw DimensionError("m", "(input size) must be >= 0");
-    if (nz < 0) throw DimensionError("nz", "(disturbance size) must be >= 0");
-    if (ny < 0) throw DimensionError("ny", "(output size) must be >= 0");
-    x_ = Vector::Zero(n);
-    Q_ = Matrix::Identity(n, n);
-    R_ = Matrix::Identity(m, m);
-    u_offset_ = Vector::Zero(m);
-    u_work_ = Vector::Zero(m);
-    Ru_work_ = Vector::Zero(m);
-  }
+  Plant(Eigen::Index n, Eigen::Index m, Eigen::Index nz, Eigen::Index ny);
 
   /// Advances x (the plant's state, passed in) from t to t + h; returns
   /// int_t^{t+h} x'Q x dt with Q = cost_Q(). Must not allocate after the
@@ -185,9 +131,9 @@ class Plant {
   virtual void do_output(Scalar t, const ConstRef& x, const ConstRef& u, const ConstRef& z,
                          Eigen::Ref<Vector> y) const = 0;
   /// The trajectory restarts (state reset, parameter change).
-  virtual void on_discontinuity() {}
+  virtual void on_discontinuity();
   /// cost_Q()/cost_R() changed.
-  virtual void on_cost_weights_changed() {}
+  virtual void on_cost_weights_changed();
 
  private:
   Eigen::Index n_, m_, nz_, ny_;
@@ -197,5 +143,13 @@ class Plant {
   Vector u_work_, Ru_work_;
 };
 
+}  // namespace simulate
+}  // namespace adastab
+
+#include "adastab/simulate/plant_impl.hpp"  // bodies: other Scalar types instantiate implicitly
+
+namespace adastab {
+namespace simulate {
+extern template class Plant<double>;
 }  // namespace simulate
 }  // namespace adastab

@@ -9,61 +9,32 @@
 #pragma once
 
 #include <chrono>
-#include <cstdio>
 #include <string>
-
-#if defined(_WIN32)
-#include <io.h>
-#define ADASTAB_ISATTY _isatty
-#define ADASTAB_FILENO _fileno
-#else
-#include <unistd.h>
-#define ADASTAB_ISATTY isatty
-#define ADASTAB_FILENO fileno
-#endif
 
 namespace adastab {
 namespace simulate {
 
 /// True when stderr is attached to a terminal.
-inline bool stderr_is_terminal() noexcept { return ADASTAB_ISATTY(ADASTAB_FILENO(stderr)) != 0; }
+bool stderr_is_terminal() noexcept;
 
 class ProgressReporter {
  public:
   /// Active only when `enabled` and stderr is a terminal.
-  ProgressReporter(std::string label, long long total_steps, bool enabled = true)
-      : label_(std::move(label)), total_(total_steps > 0 ? total_steps : 1),
-        active_(enabled && stderr_is_terminal()), last_(std::chrono::steady_clock::now()) {}
-  ~ProgressReporter() { finish(); }
+  ProgressReporter(std::string label, long long total_steps, bool enabled = true);
+  ~ProgressReporter();
   ProgressReporter(const ProgressReporter&) = delete;
   ProgressReporter& operator=(const ProgressReporter&) = delete;
 
   bool active() const noexcept { return active_; }
 
   /// Reports `done` of the total steps at simulated time t [s] (rate-limited).
-  void update(long long done, double t) noexcept {
-    if (!active_) return;
-    const auto now = std::chrono::steady_clock::now();
-    if (now - last_ < std::chrono::milliseconds(250)) return;
-    last_ = now;
-    print(done, t);
-  }
+  void update(long long done, double t) noexcept;
 
   /// Prints the final state and ends the line (idempotent).
-  void finish(long long done = -1, double t = -1) noexcept {
-    if (!active_ || finished_) return;
-    if (done >= 0) print(done, t);
-    if (printed_) std::fputc('\n', stderr);
-    finished_ = true;
-  }
+  void finish(long long done = -1, double t = -1) noexcept;
 
  private:
-  void print(long long done, double t) noexcept {
-    const double pct = 100.0 * static_cast<double>(done) / static_cast<double>(total_);
-    std::fprintf(stderr, "\r%s: %3.0f%% (t = %.2f s)", label_.c_str(), pct, t);
-    std::fflush(stderr);
-    printed_ = true;
-  }
+  void print(long long done, double t) noexcept;
 
   std::string label_;
   long long total_;
@@ -75,6 +46,3 @@ class ProgressReporter {
 
 }  // namespace simulate
 }  // namespace adastab
-
-#undef ADASTAB_ISATTY
-#undef ADASTAB_FILENO

@@ -1,5 +1,8 @@
 // adastab/simulate/simulate.hpp -- the simulation engine in one include
-// (component adastab::simulation; see docs/simulation.md):
+// (see docs/simulation.md). The loop, the plants' interface, LinearPlant, the
+// recorder and the metrics are compiled in adastab::core; CvodeIntegrator and
+// NonlinearPlant (SUNDIALS, private) in adastab::simulation, which this
+// include therefore needs at link time:
 //   plant.hpp            the Plant interface (advance over [t, t+h], outputs)
 //   linear_plant.hpp     LTI plant, exact matrix-exponential steps and cost
 //   nonlinear_plant.hpp  a user's f(t, x, u, z) integrated by CVODE
