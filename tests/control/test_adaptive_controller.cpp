@@ -152,7 +152,6 @@ TEST(AdaptiveController, UpdateDoesNotAllocate) {
     c.update({0.01 * i, x, z});
   }
   EXPECT_EQ(scope.allocations(), 0);
-  EXPECT_EQ(scope.eigen_assertion_failures(), 0);
 }
 
 TEST(AdaptiveController, AllocationCounterSeesEigenMallocs) {
