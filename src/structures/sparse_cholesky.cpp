@@ -78,6 +78,18 @@ void SparseCholesky::solve_into(const Eigen::Ref<const Eigen::VectorXd>& b, Eige
   B.z = nullptr;
   B.xtype = CHOLMOD_REAL;
   B.dtype = CHOLMOD_DOUBLE;
+  // CHOLMOD's simplicial cholmod_solve2 allocates its workspace Y as 4 x n
+  // (d = 4) and leaves it shaped 1 x n after a one-column solve; the next
+  // call's cholmod_ensure_dense then sees another shape and frees and
+  // reallocates Y: two allocations per solve, invisible in Common->malloc_count
+  // because each block is freed again (measured with the tests' process-wide
+  // counter). Restoring the shape the block was allocated with lets the next
+  // call reuse it; a call that wants another shape still reallocates.
+  if (cholmod_dense* Y = impl_->Y_; Y != nullptr && Y->ncol == static_cast<std::size_t>(n_) && n_ > 0 &&
+                                    Y->nrow * Y->ncol < Y->nzmax && Y->nzmax % Y->ncol == 0) {
+    Y->nrow = Y->nzmax / Y->ncol;
+    Y->d = Y->nrow;
+  }
   const int ok = cholmod_solve2(CHOLMOD_A, impl_->factor_ptr(), &B, nullptr, &impl_->X_, nullptr, &impl_->Y_,
                                 &impl_->E_, &impl_->cholmod());
   if (!ok || impl_->X_ == nullptr) throw NumericalError("CHOLMOD solve failed (cholmod_solve2)");

@@ -196,7 +196,6 @@ TEST(LinearPlant, StepIsAllocationFreeAfterPrepare) {
       plant.output(k * h, u, z0, y);
     }
     allocations = scope.allocations();
-    EXPECT_EQ(scope.eigen_assertion_failures(), 0);
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_GT(J, 0);

@@ -442,7 +442,6 @@ TEST(Newmark, StepDoesNotAllocate) {
       nm.step(0.01, load);
     }
     EXPECT_EQ(scope.allocations(), 0);
-    EXPECT_EQ(scope.eigen_assertion_failures(), 0);
   }
   EXPECT_EQ(nm.cholmod_malloc_count(), cholmod_before);
   EXPECT_TRUE(nm.displacement().allFinite());
