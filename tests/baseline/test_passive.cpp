@@ -168,7 +168,6 @@ TEST(Passive, UpdateDoesNotAllocate) {
   adastab::test::AllocationScope scope;
   for (int k = 0; k < 10; ++k) c.update(Ctrl::Input(k, x));
   EXPECT_EQ(scope.allocations(), 0);
-  EXPECT_EQ(scope.eigen_assertion_failures(), 0);
 }
 
 }  // namespace

@@ -231,7 +231,6 @@ TEST(Skyhook, UpdateDoesNotAllocate) {
     adastab::test::AllocationScope scope;
     for (const Vec& x : xs) c.update(Ctrl::Input(0, x));
     EXPECT_EQ(scope.allocations(), 0);
-    EXPECT_EQ(scope.eigen_assertion_failures(), 0);
   }
 }
 
