@@ -43,3 +43,8 @@ if(TARGET test_examples)
 endif()
 
 add_subdirectory(package)
+
+# test_open_loop_optimal compares a result code with NLopt's own enum.
+if(TARGET test_baseline)
+  target_link_libraries(test_baseline PRIVATE NLopt::nlopt)
+endif()

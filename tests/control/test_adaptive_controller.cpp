@@ -1,6 +1,6 @@
 // The AdaptiveController contract: size checks, never a non-finite control,
 // saturation, diagnostics, reset, and no allocation in update().
-#include "support/allocation_counter.hpp"  // first: it hooks Eigen's allocations
+#include "support/allocation_counter.hpp"  // counts every allocation of the process
 
 #include "adastab/control/adaptive_controller.hpp"
 

@@ -11,7 +11,7 @@
 //    measurement instants by the matrix exponential, and the exact cost
 //    integral int x'(Q + K'RK)x dt by Van Loan's block exponential.
 // The controller itself is never given A.
-#include "support/allocation_counter.hpp"  // first: it hooks Eigen's allocations
+#include "support/allocation_counter.hpp"  // counts every allocation of the process
 
 #include "adastab/control/policy_iteration.hpp"
 

@@ -6,7 +6,7 @@
 // counterpart) and the RM-vs-SM El Centro comparison (Fig. A.2 counterpart),
 // the thesis author's SM (Table A.1 values), the Kalman design data, the
 // excitations, and the criteria J1-J8, J_x against hand-computed values.
-#include "support/allocation_counter.hpp"  // first: it hooks Eigen's allocations
+#include "support/allocation_counter.hpp"  // counts every allocation of the process
 
 #include <gtest/gtest.h>
 

@@ -8,7 +8,7 @@
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 #endif
-#include "support/allocation_counter.hpp"  // first: it hooks Eigen's allocations
+#include "support/allocation_counter.hpp"  // counts every allocation of the process
 
 #include "adastab/simulate/loop.hpp"
 

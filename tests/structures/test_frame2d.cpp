@@ -6,7 +6,7 @@
 // the total-displacement form; the exact free response exp(A t) x0 of the
 // state-space model (second-order convergence); exact energy conservation of
 // the undamped trapezoidal rule; a dense generalized eigensolver.
-#include "support/allocation_counter.hpp"  // first: it hooks Eigen's allocations
+#include "support/allocation_counter.hpp"  // counts every allocation of the process
 
 #include <gtest/gtest.h>
 

@@ -313,9 +313,9 @@ void SampledDataLoop<Scalar>::setup() {
   if (ncy == 0) sy_.resize(0);
   rng_.seed(opt_.noise_seed);
   normal_.reset();
-  // Stable insertion sort by time (few events). Not std::stable_sort: its
-  // temporary buffer comes from the nothrow operator new, which the tests'
-  // allocation counter does not replace (ASan reports a new/free mismatch).
+  // Stable insertion sort by time (few events). Not std::stable_sort: it
+  // allocates a temporary buffer (nothrow operator new), and setup() is
+  // meant to be cheap to repeat.
   sorted_ = events_;
   for (std::size_t i = 1; i < sorted_.size(); ++i)
     for (std::size_t j = i; j > 0 && sorted_[j].time < sorted_[j - 1].time; --j) std::swap(sorted_[j], sorted_[j - 1]);
