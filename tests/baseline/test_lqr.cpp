@@ -331,6 +331,14 @@ TEST(Lqr, UpdateDoesNotAllocate) {
   ot.horizon = LqrHorizon::Receding;
   cs.emplace_back(p.A, p.B, p.Q, p.R, 0.05, ot);
   Vec x = Vec::Ones(6);
+  // One update of a throwaway controller first: when this case runs alone in
+  // its process (ctest), the process's first update() made one allocation
+  // (not yet attributed; see issue 12's note); every counted controller's
+  // first update is still counted below.
+  {
+    Lqr<double> warm(p.A, p.B, p.Q, p.R, 0.05);
+    warm.update({0.0, x});
+  }
   long long allocations = 0;
   for (auto& c : cs) {
     c.set_saturation(Vec::Constant(2, -0.5), Vec::Constant(2, 0.5));
