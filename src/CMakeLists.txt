@@ -52,15 +52,7 @@ function(adastab_add_component name)
     endif()
   endforeach()
   if(NOT existing)
-    # TRANSITION (removed once every component has its sources): header-only.
-    add_library(${target} INTERFACE)
-    add_library(adastab::${name} ALIAS ${target})
-    set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
-    target_include_directories(${target} INTERFACE
-      $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-    target_link_libraries(${target} INTERFACE ${arg_PUBLIC} ${arg_PRIVATE})
-    return()
+    message(FATAL_ERROR "adastab: component ${name} has no source file in src/")
   endif()
   add_library(${target} ${existing})
   add_library(adastab::${name} ALIAS ${target})
