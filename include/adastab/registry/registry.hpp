@@ -1,6 +1,6 @@
 // adastab/registry/registry.hpp -- every controller, adaptive or comparator,
-// constructible by name from one problem description (DESIGN.md section 4:
-// "a scenario can swap controllers by name"). The registry is its own
+// constructible by name from one problem description, so that a scenario can
+// swap controllers by name. The registry is its own
 // component (CMake target adastab::registry), above control/ and baseline/:
 // this header needs only the controller interface and the core headers; the
 // factories, which include the controllers' and comparators' headers, are
