@@ -7,15 +7,24 @@
 # in an optional component (listed by name).
 #
 #   adastab::core        Eigen only: core, linalg, discretize, identify, estimate,
-#                        control, baseline, tune, io, structures, simulate
+#                        control, baseline, tune, io, structures, simulate, and
+#                        the plants that need nothing else (drill string,
+#                        beam, oscillators)
+#   adastab::hinf        Eigen only: the H-infinity norm and synthesis
+#                        (linalg/hinf_norm, baseline/hinf), kept out of core
+#                        because they are its two most expensive files to
+#                        compile and most programs (the drill-string study
+#                        among them) do not need them
 #   adastab::sparse      + SuiteSparse CHOLMOD/UMFPACK (sparse frames, Kronecker solves)
 #   adastab::optimize    + NLopt (optimal passive design, open-loop optimum)
 #   adastab::simulation  + SUNDIALS CVODE (nonlinear plants)
 #   adastab::registry    controllers by name (above control and baseline)
-#   adastab::adastab     the plants of the four studies, and everything above
+#   adastab::adastab     the building's plants (sparse frame, modal reduction,
+#                        identification: SuiteSparse), and everything above
 #
 # Third-party headers are PRIVATE: only the files of this folder see them.
 
+set(ADASTAB_HINF_SOURCES linalg/hinf_norm.cpp baseline/hinf.cpp)
 set(ADASTAB_SPARSE_SOURCES
   structures/sparse_cholesky.cpp structures/modal.cpp structures/newmark.cpp)
 set(ADASTAB_OPTIMIZE_SOURCES
@@ -29,12 +38,12 @@ set(ADASTAB_CORE_SOURCES)
 set(ADASTAB_REGISTRY_SOURCES)
 set(ADASTAB_TOP_SOURCES)
 foreach(src IN LISTS _all_sources)
-  if(src IN_LIST ADASTAB_SPARSE_SOURCES OR src IN_LIST ADASTAB_OPTIMIZE_SOURCES
+  if(src IN_LIST ADASTAB_HINF_SOURCES OR src IN_LIST ADASTAB_SPARSE_SOURCES OR src IN_LIST ADASTAB_OPTIMIZE_SOURCES
      OR src IN_LIST ADASTAB_SIMULATION_SOURCES)
     continue()
   elseif(src MATCHES "^registry/")
     list(APPEND ADASTAB_REGISTRY_SOURCES ${src})
-  elseif(src MATCHES "^plants/")
+  elseif(src MATCHES "^plants/building20")
     list(APPEND ADASTAB_TOP_SOURCES ${src})
   else()
     list(APPEND ADASTAB_CORE_SOURCES ${src})
@@ -70,6 +79,7 @@ function(adastab_add_component name)
 endfunction()
 
 adastab_add_component(core SOURCES ${ADASTAB_CORE_SOURCES} PUBLIC Eigen3::Eigen)
+adastab_add_component(hinf SOURCES ${ADASTAB_HINF_SOURCES} PUBLIC adastab_core)
 adastab_add_component(sparse SOURCES ${ADASTAB_SPARSE_SOURCES}
   PUBLIC adastab_core PRIVATE adastab_deps::cholmod adastab_deps::umfpack)
 adastab_add_component(optimize SOURCES ${ADASTAB_OPTIMIZE_SOURCES}
@@ -78,11 +88,11 @@ adastab_add_component(simulation SOURCES ${ADASTAB_SIMULATION_SOURCES}
   PUBLIC adastab_core PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
          SUNDIALS::sunmatrixdense_shared SUNDIALS::sunlinsoldense_shared)
 adastab_add_component(registry SOURCES ${ADASTAB_REGISTRY_SOURCES}
-  PUBLIC adastab_core adastab_optimize)
+  PUBLIC adastab_core adastab_hinf adastab_optimize)
 adastab_add_component(adastab SOURCES ${ADASTAB_TOP_SOURCES}
-  PUBLIC adastab_core adastab_sparse adastab_optimize adastab_simulation adastab_registry
+  PUBLIC adastab_core adastab_hinf adastab_sparse adastab_optimize adastab_simulation adastab_registry
   PRIVATE adastab_deps::cholmod adastab_deps::umfpack)
 set_target_properties(adastab_adastab PROPERTIES OUTPUT_NAME adastab)
 
-set(ADASTAB_LIBRARY_TARGETS adastab_core adastab_sparse adastab_optimize adastab_simulation
+set(ADASTAB_LIBRARY_TARGETS adastab_core adastab_hinf adastab_sparse adastab_optimize adastab_simulation
     adastab_registry adastab_adastab PARENT_SCOPE)

@@ -35,10 +35,13 @@ foreach(component IN LISTS ADASTAB_TEST_COMPONENTS)
   # library's sources rather than a plain archive member nobody references.
   target_sources(${exe} PRIVATE $<TARGET_OBJECTS:adastab_test_support>)
   # A component's tests link the smallest library that has it: the Eigen-only
-  # components link adastab::core alone (so that the sanitizer stage of
+  # components link adastab::core alone (linalg adds adastab::hinf) (so that the sanitizer stage of
   # scripts/test builds only that library for them), the rest everything.
   if(component IN_LIST ADASTAB_CORE_TEST_COMPONENTS)
     target_link_libraries(${exe} PRIVATE adastab::core GTest::gtest_main)
+    if(component STREQUAL "linalg")
+      target_link_libraries(${exe} PRIVATE adastab::hinf)  # test_hinf_norm.cpp
+    endif()
   else()
     target_link_libraries(${exe} PRIVATE adastab::adastab GTest::gtest_main)
   endif()

@@ -22,7 +22,8 @@
 // thesis author's matrices (--sm wasilewski). Q = blkdiag(K/2, M/2, 0) of
 // that SM (5.49); the metric J_x (5.58) uses the same Q.
 //
-// Controllers (names stable for scripts):
+// Controllers (names stable for scripts), all designed by the registry's
+// factories (registry/factories.hpp) from one ControlProblem of the SM:
 //   ar_lqr_infinite  Algorithm 3.4 on the SM (S = 750, n_max = 9, Q (5.49),
 //                    R = 5e6 I (5.50), per-sample weights as (3.38)), fed
 //                    the steady-state Kalman estimate of the SM state
@@ -31,9 +32,9 @@
 //                    every normalisation (Tables 5.8-5.11);
 //   ar_lqr_finite    Algorithm 3.3, same identifier, filter and R; horizon
 //                    i_T (thesis: about 5000 steps needed); an extra row;
-//   lqg              baseline::Lqg (as the registry's "lqg"): the same Kalman model,
+//   lqg              baseline::Lqg (the registry's "lqg"): the same Kalman model,
 //                    LQR of the exactly sampled cost (Q, rho I);
-//   hinf             baseline::HinfController (as the registry's "hinf"): the continuous
+//   hinf             baseline::HinfController (the registry's "hinf"): the continuous
 //                    generalised plant of (5.52)-(5.53), measurements [y; x_g''],
 //                    sampled exactly at h;
 //   uncontrolled     u = 0 (the actuators hold their zero stroke): the

@@ -34,6 +34,15 @@ ControllerPtr make_hinf(const ControlProblem<double>& p) {
   const Eigen::Index n = p.A.rows(), m = p.B.cols(), nd = Bz.cols(), ny = p.C.rows();
   if (p.Q.rows() != n || p.Q.cols() != n) throw DimensionError("problem.Q", "must be n x n for controller 'hinf'");
   if (p.R.rows() != m || p.R.cols() != m) throw DimensionError("problem.R", "must be m x m for controller 'hinf'");
+  // Without sensor-noise data the plant is the thesis' Sec. 5.2 one, built by
+  // the same function a user of baseline/hinf.hpp calls (so a study that
+  // constructs it by hand and one that uses the registry get the same design).
+  if (p.V.size() == 0 && p.Dz.size() == 0) {
+    const auto g = baseline::measured_disturbance_plant<double>(p.A, p.B, Bz, p.C, p.Q, p.R, p.D);
+    auto c = std::make_unique<baseline::HinfController<double>>(baseline::hinf_synthesis(g, o), p.h, nd);
+    rg::apply_limits(p, *c);
+    return c;
+  }
   // w = [z; v] (disturbance, sensor noise), e = [Q^1/2 x; R^1/2 u], measurements [y; z].
   baseline::GeneralizedPlant<double> g;
   g.A = p.A;

@@ -27,7 +27,7 @@ set_tests_properties(package.consumer_build PROPERTIES
   FIXTURES_REQUIRED consumer_configured FIXTURES_SETUP consumer_built)
 
 # One consumer per component (consumer/CMakeLists.txt), each run here.
-foreach(c IN ITEMS core sparse optimize simulation)
+foreach(c IN ITEMS core hinf sparse optimize simulation)
   add_test(NAME package.consumer_${c}_run COMMAND ${consumer_build}/consumer_${c})
   set_tests_properties(package.consumer_${c}_run PROPERTIES
     FIXTURES_REQUIRED consumer_built PASS_REGULAR_EXPRESSION "consumer_${c}: ok")

@@ -10,6 +10,7 @@
 
 #include "adastab/registry/registry.hpp"
 // Only for the option blocks set below (the registry header needs none of them).
+#include "adastab/baseline/hinf.hpp"
 #include "adastab/baseline/lqg.hpp"
 #include "adastab/baseline/lqr.hpp"
 #include "adastab/registry/factories.hpp"
@@ -189,6 +190,24 @@ TEST(Registry, HinfIsOutputFeedbackWithTheMeasuredDisturbance) {
   EXPECT_TRUE(c->update(adastab::ControllerInput<double>::output_feedback(0.0, y, z)).allFinite());
   p.N = Mat::Zero(4, 1);
   EXPECT_NE(message_of([&] { r.create("hinf", p); }).find("problem.N"), std::string::npos);
+}
+
+// Without V and Dz the registry's "hinf" is the thesis' Sec. 5.2 plant as
+// baseline::measured_disturbance_plant() builds it, to the last bit: the
+// building study designs its H-infinity comparator through the registry and
+// its published figures were computed with that construction.
+TEST(Registry, HinfWithoutNoiseDataIsTheMeasuredDisturbancePlant) {
+  const auto r = adastab::default_registry<double>();
+  auto p = chain_problem();
+  p.C = Mat::Zero(2, 4);
+  p.C(0, 0) = 1;
+  p.C(1, 1) = 1;
+  auto c = r.create("hinf", p);
+  const auto g = adastab::baseline::measured_disturbance_plant<double>(p.A, p.B, p.Bz, p.C, p.Q, p.R);
+  const adastab::baseline::HinfController<double> direct(adastab::baseline::hinf_synthesis(g), p.h, 1);
+  const auto& via = dynamic_cast<const adastab::baseline::HinfController<double>&>(*c);
+  EXPECT_EQ((via.discrete_A() - direct.discrete_A()).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((via.discrete_B() - direct.discrete_B()).cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(Registry, LimitsBecomeSaturation) {

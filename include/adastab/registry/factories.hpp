@@ -67,6 +67,9 @@ ControllerPtr make_lqg(const ControlProblem<double>& problem);
 /// measurement (HinfOptions::regularize_measurements adds the eps-noise it
 /// needs). The controller reads y from in.measurement and z from
 /// in.disturbance. N is not supported (InvalidArgument("problem.N")).
+/// With V and Dz not given, the generalised plant is exactly
+/// baseline::measured_disturbance_plant(A, B, Bz, C, Q, R, D) (no noise
+/// channels beyond the regularisation), the design of the building study.
 ControllerPtr make_hinf(const ControlProblem<double>& problem);
 
 /// baseline::Passive, constant semi-active control u0 (Sec. 5.3, comparative

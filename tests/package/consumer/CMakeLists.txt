@@ -5,10 +5,12 @@
 # over the compiler's dependency list).
 cmake_minimum_required(VERSION 3.25)
 project(adastab_consumer LANGUAGES CXX)
-find_package(adastab 0.1 CONFIG REQUIRED COMPONENTS core sparse optimize simulation registry)
+find_package(adastab 0.1 CONFIG REQUIRED COMPONENTS core hinf sparse optimize simulation registry)
 
 add_executable(consumer_core core.cpp)
 target_link_libraries(consumer_core PRIVATE adastab::core)
+add_executable(consumer_hinf hinf.cpp)
+target_link_libraries(consumer_hinf PRIVATE adastab::hinf)
 add_executable(consumer_sparse sparse.cpp)
 target_link_libraries(consumer_sparse PRIVATE adastab::sparse)
 add_executable(consumer_optimize optimize.cpp)
