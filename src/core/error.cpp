@@ -3,6 +3,7 @@
 // (shared builds included).
 #include "adastab/core/error.hpp"
 
+#include <sstream>
 #include <utility>
 
 namespace adastab {
@@ -15,10 +16,20 @@ InvalidArgument::~InvalidArgument() = default;
 DimensionError::~DimensionError() = default;
 NotWellPosedError::~NotWellPosedError() = default;
 
+namespace {
+// Three significant digits in any magnitude: std::to_string's fixed format
+// printed a residual of 2.5e-16 as "0.000000".
+std::string residual_text(double r) {
+  std::ostringstream s;
+  s.precision(3);
+  s << r;
+  return s.str();
+}
+}  // namespace
+
 NumericalError::NumericalError(const std::string& what, double residual, int iterations)
     : std::runtime_error("adastab: " + what +
-                         (residual >= 0.0 ? " (relative residual " + std::to_string(residual) + ")"
-                                          : std::string())),
+                         (residual >= 0.0 ? " (relative residual " + residual_text(residual) + ")" : std::string())),
       residual_(residual),
       iterations_(iterations) {}
 

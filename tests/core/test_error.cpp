@@ -35,4 +35,15 @@ TEST(Error, CvodeErrorIsANumericalErrorWithItsFlag) {
     EXPECT_NE(std::string(e.what()).find("too much work"), std::string::npos);
   }
 }
+// A Riccati residual of 2.5e-16 is the figure that matters in the message
+// (it read "relative residual 0.000000" before).
+TEST(Error, NumericalErrorPrintsTheResidualInAnyMagnitude) {
+  const adastab::NumericalError small("solve_care: too ill-conditioned", 2.5e-16, 3);
+  EXPECT_NE(std::string(small.what()).find("relative residual 2.5e-16"), std::string::npos) << small.what();
+  EXPECT_DOUBLE_EQ(small.residual(), 2.5e-16);
+  const adastab::NumericalError large("did not converge", 0.125);
+  EXPECT_NE(std::string(large.what()).find("relative residual 0.125"), std::string::npos) << large.what();
+  const adastab::NumericalError none("no residual");
+  EXPECT_EQ(std::string(none.what()).find("relative residual"), std::string::npos) << none.what();
+}
 }  // namespace

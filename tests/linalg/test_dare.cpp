@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <random>
 
@@ -448,12 +449,56 @@ TEST(Dare, FailedNewtonStepIsReported) {
   RiccatiOptions<double> o;
   o.check_assumptions = false;
   o.always_refine = true;
+  // The uncontrollable mode a = 1 - 2^-50 makes the problem as ill-conditioned
+  // as double allows: P11 = 1 / (1 - a^2), whose relative sensitivity to a
+  // relative perturbation eps of a is 2 a^2 / (1 - a^2) eps ~ 0.25. By default
+  // the solver says so and throws; this test is about the Newton report, so
+  // the conditioning check is switched off.
+  EXPECT_THROW(solve_dare(A, B, Q, R, o), adastab::NumericalError);
+  o.max_forward_error = std::numeric_limits<double>::infinity();
   const auto res = solve_dare(A, B, Q, R, o);
   EXPECT_TRUE(res.refinement_failed);
   EXPECT_EQ(res.refinement_steps, 0);
   EXPECT_NE(res.refinement_failure.find("product ~1"), std::string::npos) << res.refinement_failure;
   EXPECT_LT(spectral_radius_cl(A, B, res.K), 1.0);
   EXPECT_LE(res.relative_residual, o.residual_tolerance);
+  const double a = A(0, 0), eps = std::numeric_limits<double>::epsilon();
+  const double sensitivity = 2 * a * a / (1 - a * a) * eps;
+  EXPECT_GT(res.forward_error_estimate, 0.5 * sensitivity);
+  EXPECT_LT(res.forward_error_estimate, 2.0 * sensitivity);
+}
+
+// The estimate against a closed form: with an uncontrollable mode a (B = 0 in
+// its row), that mode's block of the DARE is the Stein equation
+// a^2 p - p + 1 = 0, p = 1 / (1 - a^2), whose relative sensitivity is
+// 2 a^2 / (1 - a^2) eps. The estimate must track it as a -> 1, and the
+// default bound (1e-6) decide between returning and throwing.
+TEST(Dare, ForwardErrorEstimateFollowsTheClosedFormSensitivity) {
+  const double eps = std::numeric_limits<double>::epsilon();
+  for (int k : {4, 10, 20, 28, 36}) {
+    Mat A = Mat::Zero(2, 2);
+    A(0, 0) = 1.0 - std::ldexp(1.0, -k);
+    A(1, 1) = 0.5;
+    Mat B(2, 1);
+    B << 0, 1;
+    const Mat Q = Mat::Identity(2, 2), R = Mat::Identity(1, 1);
+    RiccatiOptions<double> o;
+    o.check_assumptions = false;  // the PBH margin would reject the last cases first
+    o.max_forward_error = std::numeric_limits<double>::infinity();
+    const auto res = solve_dare(A, B, Q, R, o);
+    const double a = A(0, 0);
+    const double sensitivity = 2 * a * a / (1 - a * a) * eps;
+    EXPECT_GT(res.forward_error_estimate, 0.3 * sensitivity) << k;
+    EXPECT_LT(res.forward_error_estimate, 3.0 * sensitivity) << k;
+    // With the default bound it is returned exactly when the estimate is below 1e-6.
+    RiccatiOptions<double> d;
+    d.check_assumptions = false;
+    if (res.forward_error_estimate <= 1e-6) {
+      EXPECT_NO_THROW(solve_dare(A, B, Q, R, d)) << k;
+    } else {
+      EXPECT_THROW(solve_dare(A, B, Q, R, d), adastab::NumericalError) << k;
+    }
+  }
 }
 
 // ---- preconditions: one test each -------------------------------------------

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -83,24 +84,21 @@ const Problem& find(const std::string& name) {
 ///  * carex17 (n = 21): 2e-7, SLICOT's Schur method's forward error on it.
 ///  * darex14 (tau = 1e8): 1e-8; rounding its data to double alone moves the
 ///    solution by 2.3e-9 (the generator's closed-form check).
-///  * carex10 (eps = 1e-7): 1e-8. Known gap: the doubling returns 7.9e-10
-///    with residual 1.2e-16 where the Schur method alone reaches 2.4e-16;
-///    the residuals do not tell the two apart, so Automatic keeps the
-///    doubling's result.
-///  * carex14 (eps = 1e-6): 1e-3. Known gap: a closed-loop pole at -5e-13
-///    (condition ~1e12); the doubling throws (numerically non-stabilising),
-///    the Schur method returns 3.5e-4 with residual 2.5e-16. No method we
-///    could run in double reaches 1e-6 on it.
+///  * carex10 (eps = 1e-7): the doubling alone returns 7.9e-10 with residual
+///    1.2e-16 where the Schur method alone reaches 2.4e-16; the conditioning
+///    check (estimate 6.4e-9) makes Automatic run both and keep the Schur
+///    result, so the general 1e-10 applies.
 double bound_of(const std::string& name) {
-  static const std::map<std::string, double> b = {
-      {"carex17", 2e-7}, {"darex14", 1e-8}, {"carex10", 1e-8}, {"carex14", 1e-3}};
+  static const std::map<std::string, double> b = {{"carex17", 2e-7}, {"darex14", 1e-8}};
   const auto it = b.find(name);
   return it == b.end() ? 1e-10 : it->second;
 }
 
-/// Problems where the automatic choice is known not to be within 10x of the
-/// better single method (see bound_of).
-bool known_gap(const std::string& name) { return name == "carex10"; }
+/// CAREX 14 (eps = 1e-6): a closed-loop pole at -5e-13 (condition ~1e12).
+/// The best double result we can compute (the Schur method's) has a forward
+/// error of 3.5e-4 at a residual of 2.5e-16; no double-precision method
+/// reaches 1e-6, so solve_care must throw rather than return it.
+bool too_ill_conditioned(const std::string& name) { return name == "carex14"; }
 
 /// CAREX 3 and 4 as carex.m defines them have an indefinite Q (smallest
 /// eigenvalues -5.1e-4 resp. -0.137), outside solve_care's precondition
@@ -110,7 +108,7 @@ bool outside_preconditions(const std::string& name) { return name == "carex3" ||
 struct Outcome {
   bool solved = false;
   std::string error, invalid_argument;
-  double forward = 0, residual = 0;
+  double forward = 0, residual = 0, estimate = 0;
   int iterations = 0, refinement = 0;
   adastab::linalg::RiccatiMethod method = adastab::linalg::RiccatiMethod::Automatic;
 };
@@ -127,7 +125,8 @@ const char* method_name(adastab::linalg::RiccatiMethod m) {
 }
 
 Outcome run(const Problem& p,
-            adastab::linalg::RiccatiMethod method = adastab::linalg::RiccatiMethod::Automatic) {
+            adastab::linalg::RiccatiMethod method = adastab::linalg::RiccatiMethod::Automatic,
+            double max_forward_error = adastab::linalg::default_max_forward_error<double>()) {
   Outcome o;
   const Mat& A = p.mats.at("A");
   const Mat& B = p.mats.at("B");
@@ -136,6 +135,7 @@ Outcome run(const Problem& p,
   const Mat& X = p.mats.at("X");
   RiccatiOptions<double> opt;
   opt.method = method;
+  opt.max_forward_error = max_forward_error;
   if (p.mats.count("S")) opt.N = p.mats.at("S");
   try {
     const auto r = p.kind == "care" ? adastab::linalg::solve_care(A, B, Q, R, opt)
@@ -143,6 +143,7 @@ Outcome run(const Problem& p,
     o.solved = true;
     o.forward = (r.P - X).norm() / X.norm();
     o.residual = r.relative_residual;
+    o.estimate = r.forward_error_estimate;
     o.iterations = r.iterations;
     o.refinement = r.refinement_steps;
     o.method = r.method;
@@ -161,9 +162,9 @@ TEST_P(RiccatiBenchmark, ForwardErrorAgainstHighPrecisionReference) {
   const Problem& p = find(GetParam());
   const Outcome o = run(p);
   if (o.solved)
-    std::printf("[bench] %s (%s) n=%ld m=%ld forward %.1e residual %.1e path %s doubling %d newton %d\n",
+    std::printf("[bench] %s (%s) n=%ld m=%ld forward %.1e residual %.1e estimate %.1e path %s doubling %d newton %d\n",
                 p.name.c_str(), p.params.c_str(), static_cast<long>(p.n), static_cast<long>(p.m), o.forward,
-                o.residual, method_name(o.method), o.iterations, o.refinement);
+                o.residual, o.estimate, method_name(o.method), o.iterations, o.refinement);
   else
     std::printf("[bench] %s (%s) n=%ld m=%ld threw: %s\n", p.name.c_str(), p.params.c_str(),
                 static_cast<long>(p.n), static_cast<long>(p.m), o.error.c_str());
@@ -174,8 +175,20 @@ TEST_P(RiccatiBenchmark, ForwardErrorAgainstHighPrecisionReference) {
     EXPECT_EQ(o.invalid_argument, "Q") << o.error;
     return;
   }
+  if (too_ill_conditioned(p.name)) {
+    EXPECT_FALSE(o.solved);
+    EXPECT_NE(o.error.find("ill-conditioned"), std::string::npos) << o.error;
+    // Without the check the result comes back, and its estimate says what
+    // the reference confirms: far from 1e-6.
+    const Outcome u = run(p, adastab::linalg::RiccatiMethod::Automatic, std::numeric_limits<double>::infinity());
+    ASSERT_TRUE(u.solved) << u.error;
+    EXPECT_GT(u.estimate, 1e-6);
+    EXPECT_GT(u.forward, 1e-6);
+    return;
+  }
   ASSERT_TRUE(o.solved) << o.error;
   EXPECT_LE(o.forward, bound_of(p.name));
+  EXPECT_TRUE(o.estimate >= 0 && o.estimate <= 1e-6) << o.estimate;
   if (p.kind != "care") return;
   // The second oracle for the accuracy claim: each CARE method alone. The
   // automatic choice must be within 10x of the better of the two (or at
@@ -188,9 +201,7 @@ TEST_P(RiccatiBenchmark, ForwardErrorAgainstHighPrecisionReference) {
   double best = 1.0;
   if (d.solved) best = std::min(best, d.forward);
   if (h.solved) best = std::min(best, h.forward);
-  if (!known_gap(p.name)) {
-    EXPECT_LE(o.forward, std::max(10.0 * best, 1e-14));
-  }
+  EXPECT_LE(o.forward, std::max(10.0 * best, 1e-14));
 }
 
 // The two problems of issue 13, item 8, by name: the doubling alone fails on
@@ -206,6 +217,33 @@ TEST(RiccatiBenchmarkFallback, Carex12And17UseTheHamiltonianSchurMethod) {
     EXPECT_THROW(adastab::linalg::solve_care(p.mats.at("A"), p.mats.at("B"), p.mats.at("Q"), p.mats.at("R"), opt),
                  adastab::NumericalError)
         << name;
+  }
+}
+
+// CAREX 10: the conditioning check, not the residual, is what makes the
+// automatic path return the Schur method's result.
+TEST(RiccatiBenchmarkConditioning, Carex10ReturnsTheSchurResultAndSaysWhy) {
+  const Problem& p = find("carex10");
+  const auto r = adastab::linalg::solve_care(p.mats.at("A"), p.mats.at("B"), p.mats.at("Q"), p.mats.at("R"));
+  EXPECT_EQ(r.method, adastab::linalg::RiccatiMethod::HamiltonianSchur);
+  EXPECT_NE(r.fallback_reason.find("estimated forward error"), std::string::npos) << r.fallback_reason;
+  EXPECT_GT(r.forward_error_estimate, 1e-10);
+  EXPECT_LE((r.P - p.mats.at("X")).norm() / p.mats.at("X").norm(), 1e-14);
+}
+
+TEST(RiccatiBenchmarkConditioning, MaxForwardErrorMustBePositive) {
+  const Problem& p = find("carex1");
+  for (double bad : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    RiccatiOptions<double> opt;
+    opt.max_forward_error = bad;
+    try {
+      adastab::linalg::solve_care(p.mats.at("A"), p.mats.at("B"), p.mats.at("Q"), p.mats.at("R"), opt);
+      ADD_FAILURE() << "no throw for " << bad;
+    } catch (const adastab::InvalidArgument& e) {
+      EXPECT_EQ(e.argument(), "options.max_forward_error");
+    }
+    EXPECT_THROW(adastab::linalg::solve_dare(p.mats.at("A"), p.mats.at("B"), p.mats.at("Q"), p.mats.at("R"), opt),
+                 adastab::InvalidArgument);
   }
 }
 

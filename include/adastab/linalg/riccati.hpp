@@ -77,6 +77,30 @@
 //     that this happened. Examples: CAREX 12 (Benner, Laub, Mehrmann 1995;
 //     entries ~1e12: the doubling's iterate overflows) and CAREX 17 at
 //     n = 21 (the doubling converges to a non-stabilising solution).
+//  6. Conditioning. A residual of a few eps does not make P accurate: to
+//     first order the error is Omega^-1(Res), with Omega the closed-loop
+//     Lyapunov operator Z -> Acl' Z + Z Acl (CARE) resp. Stein operator
+//     Z -> Acl' Z Acl - Z (DARE), whose eigenvalues are lambda_i + lambda_j
+//     resp. lambda_i lambda_j - 1 over the closed-loop eigenvalues. With
+//     sep_est = min |lambda_i + lambda_j| resp. min |1 - lambda_i lambda_j|
+//     (a lower bound of ||Omega^-1||^-1, equal to it for a normal closed
+//     loop) the estimate is
+//       forward_error_estimate = max(relative residual, eps) * scale / (sep_est ||P||_F),
+//     scale being the denominator of the relative residual below. It costs
+//     O(n^2) on the eigenvalues step 4 already has. A result whose estimate
+//     exceeds options.max_forward_error (1e-6 in double) is not returned:
+//     NumericalError. Example: CAREX 14 (a closed-loop pole at -5e-13;
+//     estimate 1.3e-3, true error of the best double result 3.5e-4).
+//     CARE under Automatic: when the doubling's accepted result has an
+//     estimate above 1e-4 * max_forward_error (1e-10 in double), the Schur
+//     method of step 5 is run too and its result is returned if it passes
+//     the same tests with a residual at most 10x the doubling's; on such
+//     problems the Cayley transform can cost digits the residual does not
+//     show (CAREX 10: doubling 7.9e-10, Schur 2.4e-16, residuals 1.2e-16
+//     and 1.1e-16). fallback_reason then says so.
+//     The estimate is a lower bound of the first-order bound: a strongly
+//     non-normal closed loop can make the true error larger (CAREX 17 at
+//     n = 21: estimate 9e-13, true error 5.2e-9).
 //
 // Relative residual (what options.residual_tolerance bounds), with
 // M = (A'PB + N)(R + B'PB)^-1 (B'PA + N') resp. M = (PB + N) R^-1 (B'P + N'):
@@ -93,7 +117,8 @@
 //   positive definite with the scale-aware tolerances of core/checks.hpp
 //   (InvalidArgument); with N != 0, Q - N R^-1 N' positive semidefinite
 //   (InvalidArgument naming "options.N"); alpha finite in (0, 1] (DARE) or
-//   exactly 1 (CARE), residual_tolerance finite > 0, max_iterations >= 1,
+//   exactly 1 (CARE), residual_tolerance finite > 0, max_forward_error > 0
+//   (not NaN; +inf allowed), max_iterations >= 1,
 //   max_refinement_steps >= 0 (InvalidArgument naming the option); when
 //   options.check_assumptions: (A_, B) stabilisable and (A_, Q_^{1/2})
 //   detectable -- for the shifted pair (alpha A, alpha B) when alpha < 1 --
@@ -105,7 +130,8 @@
 // @throws adastab::NumericalError     the doubling did not converge within
 //   max_iterations (or broke down: singular W, non-finite iterate), the result
 //   is not stabilising (closed-loop spectral radius >= 1 / max Re >= 0), or the
-//   final relative residual exceeds residual_tolerance -- for the CARE under
+//   final relative residual exceeds residual_tolerance, or the estimated
+//   forward error exceeds max_forward_error (step 6) -- for the CARE under
 //   Automatic: both methods failed, and the message gives both reasons; the
 //   message carries the residual. A returned P is always finite, symmetric
 //   and stabilising.
@@ -149,6 +175,16 @@ Scalar default_riccati_tolerance() {
                           static_cast<long double>(std::numeric_limits<double>::epsilon())));
 }
 
+/// Default bound on the estimated forward error (step 6 of the header
+/// comment): 1e-6 in double, scaled with the machine epsilon for other types
+/// (about 5e-10 in x87 long double) and capped at 0.1 (float).
+template <typename Scalar>
+Scalar default_max_forward_error() {
+  const long double r = static_cast<long double>(std::numeric_limits<Scalar>::epsilon()) /
+                        static_cast<long double>(std::numeric_limits<double>::epsilon());
+  return Scalar(std::min(1e-6L * r, 0.1L));
+}
+
 /// Options of solve_dare() / solve_care().
 template <typename Scalar>
 struct RiccatiOptions {
@@ -175,6 +211,11 @@ struct RiccatiOptions {
   /// fails the acceptance tests), or one of the two alone (for comparisons).
   /// solve_dare accepts Automatic and Doubling only.
   RiccatiMethod method = RiccatiMethod::Automatic;
+  /// Bound on the estimated relative forward error of the result (step 6 of
+  /// the header comment): above it the problem is too ill-conditioned for
+  /// the working precision and the solver throws NumericalError instead of
+  /// returning an inaccurate P. +inf switches the check off.
+  Scalar max_forward_error = default_max_forward_error<Scalar>();
 };
 
 /// Result of solve_dare() / solve_care().
@@ -204,6 +245,10 @@ struct RiccatiResult {
   /// returned P still passed every acceptance test of the header comment.
   bool refinement_failed = false;
   std::string refinement_failure;  ///< the message of that exception (empty if none)
+  /// First-order estimate of the relative forward error ||P - X||_F / ||X||_F
+  /// (step 6 of the header comment): max(relative_residual, eps) times the
+  /// residual's scale over sep_est ||P||_F.
+  Scalar forward_error_estimate = Scalar(0);
 };
 
 /// Options of solve_dre().

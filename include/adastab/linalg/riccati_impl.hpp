@@ -67,6 +67,8 @@ void validate_options(const RiccatiOptions<Scalar>& o) {
   const Scalar t = o.residual_tolerance;
   if (!(std::isfinite(static_cast<long double>(t)) && t > Scalar(0)))
     throw InvalidArgument("options.residual_tolerance", "must be finite and > 0");
+  if (!(o.max_forward_error > Scalar(0)))
+    throw InvalidArgument("options.max_forward_error", "must be > 0 (+inf: no conditioning check)");
   if (o.max_iterations < 1) throw InvalidArgument("options.max_iterations", "must be >= 1");
   if (o.max_refinement_steps < 0)
     throw InvalidArgument("options.max_refinement_steps", "must be >= 0");
@@ -139,7 +141,27 @@ struct ResidualEval {
   RMatrix<Scalar> Res;  ///< residual matrix (symmetric)
   RMatrix<Scalar> K;    ///< gain of P
   Scalar relative = std::numeric_limits<Scalar>::infinity();
+  Scalar scale = Scalar(0);  ///< the denominator of `relative`
 };
+
+/// Step 6 of riccati.hpp: max(relative, eps) * scale / (sep_est ||P||_F), with
+/// sep_est = min |lambda_i + lambda_j| (continuous) or min |1 - lambda_i
+/// lambda_j| (discrete) over the closed-loop eigenvalues.
+template <typename Scalar>
+Scalar forward_error_estimate(const Eigen::Matrix<std::complex<Scalar>, Eigen::Dynamic, 1>& eig, bool continuous,
+                              const ResidualEval<Scalar>& ev, const RMatrix<Scalar>& P) {
+  using std::abs;
+  Scalar sep = std::numeric_limits<Scalar>::infinity();
+  const Eigen::Index n = eig.size();
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = i; j < n; ++j)
+      sep = std::min(sep, continuous ? abs(eig(i) + eig(j)) : abs(Scalar(1) - eig(i) * eig(j)));
+  const Scalar Pn = P.norm();
+  if (!(Pn > Scalar(0))) return Scalar(0);  // P = 0 (Q = 0): exact
+  const Scalar floor = std::max(ev.relative, std::numeric_limits<Scalar>::epsilon());
+  if (!(sep > Scalar(0))) return std::numeric_limits<Scalar>::infinity();
+  return floor * ev.scale / (sep * Pn);
+}
 
 /// DARE residual of the (shifted) data, with the cross term.
 template <typename Scalar>
@@ -163,6 +185,7 @@ ResidualEval<Scalar> dare_residual(const RMatrix<Scalar>& A, const RMatrix<Scala
   e.Res = Q + AtPA - P - M;
   symmetrize(e.Res);
   const Scalar denom = Q.norm() + AtPA.norm() + P.norm() + M.norm();
+  e.scale = denom;
   const Scalar num = e.Res.norm();
   e.relative = denom > Scalar(0) ? num / denom : num;
   if (!std::isfinite(static_cast<long double>(e.relative)))
@@ -185,6 +208,7 @@ ResidualEval<Scalar> care_residual(const RMatrix<Scalar>& A, const RMatrix<Scala
   e.Res = Q + PA + PA.transpose() - M;
   symmetrize(e.Res);
   const Scalar denom = Q.norm() + Scalar(2) * PA.norm() + M.norm();
+  e.scale = denom;
   const Scalar num = e.Res.norm();
   e.relative = denom > Scalar(0) ? num / denom : num;
   if (!std::isfinite(static_cast<long double>(e.relative)))
@@ -377,6 +401,14 @@ RiccatiResult<Scalar> solve_dare(const MatrixRef<Scalar>& A_in, const MatrixRef<
     throw NumericalError(std::string(who) + ": relative residual above residual_tolerance = " +
                              riccati_detail::fmt(tol),
                          static_cast<double>(ev.relative), out.iterations);
+  out.forward_error_estimate =
+      riccati_detail::forward_error_estimate<Scalar>(out.closed_loop_eigenvalues, false, ev, P);
+  if (!(out.forward_error_estimate <= options.max_forward_error))
+    throw NumericalError(std::string(who) + ": too ill-conditioned for the working precision: estimated forward "
+                             "error " + riccati_detail::fmt(out.forward_error_estimate) +
+                             " above options.max_forward_error = " + riccati_detail::fmt(options.max_forward_error) +
+                             " (a closed-loop eigenvalue pair with |1 - lambda_i lambda_j| small)",
+                         static_cast<double>(ev.relative), out.iterations);
   out.P = std::move(P);
   out.K = std::move(ev.K);
   out.method = RiccatiMethod::Doubling;
@@ -438,7 +470,7 @@ RiccatiResult<Scalar> solve_care(const MatrixRef<Scalar>& A_in, const MatrixRef<
     }
   };
   // The acceptance tests; an empty string means accepted.
-  auto reject_reason = [&](const riccati_detail::ResidualEval<Scalar>& ev) -> std::string {
+  auto reject_reason = [&](const riccati_detail::ResidualEval<Scalar>& ev, const Matrix& P) -> std::string {
     if (ev.K.size() == 0 || !ev.K.allFinite()) return "non-finite gain";
     Matrix Acl = A;
     Acl.noalias() -= B * ev.K;
@@ -452,6 +484,13 @@ RiccatiResult<Scalar> solve_care(const MatrixRef<Scalar>& A_in, const MatrixRef<
     if (!(ev.relative <= tol))
       return "relative residual " + riccati_detail::fmt(ev.relative) + " above residual_tolerance = " +
              riccati_detail::fmt(tol);
+    out.forward_error_estimate =
+        riccati_detail::forward_error_estimate<Scalar>(out.closed_loop_eigenvalues, true, ev, P);
+    if (!(out.forward_error_estimate <= options.max_forward_error))
+      return "too ill-conditioned for the working precision: estimated forward error " +
+             riccati_detail::fmt(out.forward_error_estimate) + " above options.max_forward_error = " +
+             riccati_detail::fmt(options.max_forward_error) +
+             " (a closed-loop eigenvalue pair with lambda_i + lambda_j near 0)";
     return std::string();
   };
 
@@ -496,12 +535,40 @@ RiccatiResult<Scalar> solve_care(const MatrixRef<Scalar>& A_in, const MatrixRef<
       out.iterations = riccati_detail::structured_doubling<Scalar>(A0, G0, P, options.max_iterations, tol,
                                                                    residual_of, ev, who);
       refine(P, ev);
-      doubling_failure = reject_reason(ev);
+      doubling_failure = reject_reason(ev, P);
       doubling_residual = static_cast<double>(ev.relative);
       if (doubling_failure.empty()) {
         out.P = std::move(P);
         out.K = std::move(ev.K);
         out.method = RiccatiMethod::Doubling;
+        // Step 6: on an ill-conditioned problem the Schur method may be the
+        // more accurate one although the residuals look alike.
+        if (options.method == RiccatiMethod::Automatic &&
+            out.forward_error_estimate > Scalar(1e-4) * options.max_forward_error) {
+          RiccatiResult<Scalar> doubling_result = out;
+          const HamiltonianSchurResult<Scalar> hs = care_hamiltonian_schur<Scalar>(red.A, red.G, red.Q);
+          bool schur_taken = false;
+          if (hs.ok) {
+            Matrix Ps = hs.X;
+            riccati_detail::symmetrize(Ps);
+            riccati_detail::ResidualEval<Scalar> es = residual_of(Ps);
+            out.refinement_steps = 0;
+            out.refinement_failed = false;
+            out.refinement_failure.clear();
+            refine(Ps, es);
+            if (reject_reason(es, Ps).empty() && es.relative <= Scalar(10) * doubling_result.relative_residual) {
+              out.P = std::move(Ps);
+              out.K = std::move(es.K);
+              out.method = RiccatiMethod::HamiltonianSchur;
+              out.fallback_reason = "the doubling's result has an estimated forward error of " +
+                                    riccati_detail::fmt(doubling_result.forward_error_estimate) +
+                                    " (ill-conditioned problem); the Schur method's result, with a residual "
+                                    "as small, is returned";
+              schur_taken = true;
+            }
+          }
+          if (!schur_taken) out = std::move(doubling_result);
+        }
         return out;
       }
       doubling_failure = std::string(who) + ": " + doubling_failure;
@@ -527,7 +594,7 @@ RiccatiResult<Scalar> solve_care(const MatrixRef<Scalar>& A_in, const MatrixRef<
   out.refinement_failed = false;  // the fields describe the returned P's refinement
   out.refinement_failure.clear();
   refine(P, ev);
-  const std::string why = reject_reason(ev);
+  const std::string why = reject_reason(ev, P);
   if (!why.empty())
     throw NumericalError(std::string(who) + ": Hamiltonian Schur method: " + why + tried,
                          static_cast<double>(ev.relative), out.iterations);
