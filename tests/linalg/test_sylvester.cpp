@@ -140,8 +140,9 @@ TEST(RealSchurFactor, TransposedFactorsTheTranspose) {
     ASSERT_EQ(ft.block_count(), f.block_count());
     for (Index k = 0; k < ft.block_count(); ++k) {
       if (ft.block_size(k) == 2) { EXPECT_NE(ft.T()(ft.block_start(k) + 1, ft.block_start(k)), 0.0); }
-      if (ft.block_start(k) + ft.block_size(k) < n)
+      if (ft.block_start(k) + ft.block_size(k) < n) {
         EXPECT_EQ(ft.T()(ft.block_start(k) + ft.block_size(k), ft.block_start(k) + ft.block_size(k) - 1), 0.0);
+      }
     }
   }
 }

@@ -253,10 +253,11 @@ TEST(Loop, FirstOrderHoldIsExactForARampAndZeroOrderHoldIsNot) {
     ASSERT_TRUE(res.completed());
     const double exact = 5.0 - 1.0 + std::exp(-5.0);
     const double err = std::abs(res.record.states()(20, 0) - exact);
-    if (hold == DisturbanceHold::FirstOrder)
+    if (hold == DisturbanceHold::FirstOrder) {
       EXPECT_LT(err, 1e-14 * exact);
-    else
+    } else {
       EXPECT_GT(err, 0.1);  // lags by about h
+    }
   }
 }
 
