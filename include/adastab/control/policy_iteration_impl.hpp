@@ -148,7 +148,11 @@ void PolicyIteration<Scalar>::init(const Eigen::Ref<const Matrix>& B, const Eige
   Pprev_.resize(n, n);
   Pref_.resize(n, n);
   Knew_.resize(m, n);
-  llt_ = Eigen::LLT<Matrix>(n);
+  // Storage for the per-update factorisation, sized by factorising I: Eigen's
+  // LLT(size) constructor leaves its ComputationInfo uninitialised, and
+  // assigning such an object reads it (undefined behaviour, reported by
+  // UndefinedBehaviorSanitizer in the dev preset).
+  llt_.compute(Matrix::Identity(n, n));
   x_prev_.resize(n);
   wx_.resize(n);
   u_prev_.resize(m);

@@ -51,8 +51,17 @@ bool pbh_full_rank(const RealMatrixRef<Real>& A_in, const RealMatrixRef<Real>& B
   const RealMatrix<Real> BBt = Bs * Bs.transpose();
   const RealMatrix<Real> AAtBBt = AAt + BBt;
   const Real eps = std::numeric_limits<Real>::epsilon();
-  ComplexMatrix<Real> G(n, n);
-  ComplexMatrix<Real> M(n, n + m);
+  // The complex factorisations run in double when Real is float: Eigen 3.4's
+  // SSE kernels for std::complex<float> load one (4-byte aligned) with an
+  // 8-byte load (misaligned, undefined behaviour; UndefinedBehaviorSanitizer
+  // stops there). The extra precision only sharpens the rank decision.
+  using Work = std::conditional_t<std::is_same<Real, float>::value, double, Real>;
+  using WComplex = std::complex<Work>;
+  using WMatrix = Eigen::Matrix<WComplex, Eigen::Dynamic, Eigen::Dynamic>;
+  const Eigen::Matrix<Work, Eigen::Dynamic, Eigen::Dynamic> Aw = A.template cast<Work>();
+  const Eigen::Matrix<Work, Eigen::Dynamic, Eigen::Dynamic> AAtBBtw = AAtBBt.template cast<Work>();
+  WMatrix G(n, n);
+  WMatrix M(n, n + m);
   for (Eigen::Index i = 0; i < lambdas.size(); ++i) {
     const Complex lambda = lambdas(i);
     if (lambda.imag() < Real(0)) continue;  // conjugate pair: same singular values
@@ -63,17 +72,18 @@ bool pbh_full_rank(const RealMatrixRef<Real>& A_in, const RealMatrixRef<Real>& B
     }
     const Real size_bound = normA + std::abs(lambda) + Bs.norm();
     const Real delta = Real(32) * Real(n + m) * eps * size_bound * size_bound;
-    G = AAtBBt.template cast<Complex>() - std::conj(lambda) * A.template cast<Complex>() -
-        lambda * A.transpose().template cast<Complex>();
-    G.diagonal().array() += Complex(std::norm(lambda), Real(0));
-    Eigen::SelfAdjointEigenSolver<ComplexMatrix<Real>> es(G, Eigen::EigenvaluesOnly);
-    if (es.info() == Eigen::Success && es.eigenvalues()(0) - delta > threshold * threshold) continue;
+    const WComplex lw(static_cast<Work>(lambda.real()), static_cast<Work>(lambda.imag()));
+    G = AAtBBtw.template cast<WComplex>() - std::conj(lw) * Aw.template cast<WComplex>() -
+        lw * Aw.transpose().template cast<WComplex>();
+    G.diagonal().array() += WComplex(std::norm(lw), Work(0));
+    Eigen::SelfAdjointEigenSolver<WMatrix> es(G, Eigen::EigenvaluesOnly);
+    if (es.info() == Eigen::Success && es.eigenvalues()(0) - Work(delta) > Work(threshold) * Work(threshold)) continue;
 
-    M.leftCols(n) = A.template cast<Complex>();
-    M.leftCols(n).diagonal().array() -= lambda;
-    M.rightCols(m) = Bs.template cast<Complex>();
-    Eigen::JacobiSVD<ComplexMatrix<Real>> svd(M);  // singular values only
-    const Real sigma_min = svd.singularValues()(n - 1);
+    M.leftCols(n) = Aw.template cast<WComplex>();
+    M.leftCols(n).diagonal().array() -= lw;
+    M.rightCols(m) = Bs.template cast<Work>().template cast<WComplex>();
+    Eigen::JacobiSVD<WMatrix> svd(M);  // singular values only
+    const Real sigma_min = static_cast<Real>(svd.singularValues()(n - 1));
     if (!(sigma_min > threshold)) return false;
   }
   return true;
