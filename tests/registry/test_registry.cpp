@@ -38,6 +38,14 @@ adastab::ControlProblem<double> chain_problem() {
   return p;
 }
 
+/// The chain's two mass positions as the measurements (the output-feedback designs).
+Mat position_sensors() {
+  Mat C = Mat::Zero(2, 4);
+  C(0, 0) = 1;
+  C(1, 1) = 1;
+  return C;
+}
+
 std::string message_of(const std::function<void()>& f) {
   try {
     f();
@@ -159,9 +167,7 @@ TEST(Registry, LqrByNameMatchesItsDare) {
 TEST(Registry, LqgIsOutputFeedback) {
   const auto r = adastab::default_registry<double>();
   auto p = chain_problem();
-  p.C = Mat::Zero(2, 4);
-  p.C(0, 0) = 1;
-  p.C(1, 1) = 1;
+  p.C = position_sensors();
   p.W = 1e-2 * Mat::Identity(4, 4);
   p.V = 1e-4 * Mat::Identity(2, 2);
   auto c = r.create("lqg", p);
@@ -178,9 +184,7 @@ TEST(Registry, LqgIsOutputFeedback) {
 TEST(Registry, HinfIsOutputFeedbackWithTheMeasuredDisturbance) {
   const auto r = adastab::default_registry<double>();
   auto p = chain_problem();
-  p.C = Mat::Zero(2, 4);
-  p.C(0, 0) = 1;
-  p.C(1, 1) = 1;
+  p.C = position_sensors();
   p.V = 1e-4 * Mat::Identity(2, 2);
   auto c = r.create("hinf", p);
   EXPECT_EQ(c->state_size(), 0);
@@ -199,9 +203,7 @@ TEST(Registry, HinfIsOutputFeedbackWithTheMeasuredDisturbance) {
 TEST(Registry, HinfWithoutNoiseDataIsTheMeasuredDisturbancePlant) {
   const auto r = adastab::default_registry<double>();
   auto p = chain_problem();
-  p.C = Mat::Zero(2, 4);
-  p.C(0, 0) = 1;
-  p.C(1, 1) = 1;
+  p.C = position_sensors();
   auto c = r.create("hinf", p);
   const auto g = adastab::baseline::measured_disturbance_plant<double>(p.A, p.B, p.Bz, p.C, p.Q, p.R);
   const adastab::baseline::HinfController<double> direct(adastab::baseline::hinf_synthesis(g), p.h, 1);
