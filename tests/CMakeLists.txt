@@ -10,6 +10,15 @@ add_library(adastab_test_support OBJECT support/allocation_counter.cpp)
 target_include_directories(adastab_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(adastab_test_support PUBLIC GTest::gtest)
 
+# The linalg solvers for long double and float, compiled once (two files, so
+# both cores share them) instead of in every test file that runs them: the test
+# files include support/linalg_scalars.hpp, which declares them extern.
+# test_care.cpp alone compiled for 269 s with its own copies, 26 s without.
+add_library(adastab_test_linalg_scalars STATIC
+  support/linalg_scalars_long_double.cpp support/linalg_scalars_float.cpp)
+target_include_directories(adastab_test_linalg_scalars PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(adastab_test_linalg_scalars PUBLIC adastab::core adastab::hinf)
+
 file(GLOB ADASTAB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
 set(ADASTAB_TEST_COMPONENTS)
 foreach(src IN LISTS ADASTAB_TEST_SOURCES)
@@ -45,6 +54,7 @@ foreach(component IN LISTS ADASTAB_TEST_COMPONENTS)
   else()
     target_link_libraries(${exe} PRIVATE adastab::adastab GTest::gtest_main)
   endif()
+  target_link_libraries(${exe} PRIVATE adastab_test_linalg_scalars)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${exe} PRIVATE ADASTAB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Optimised builds compile the tests at ADASTAB_TEST_OPTIMIZATION (-O1 by
@@ -55,6 +65,8 @@ foreach(component IN LISTS ADASTAB_TEST_COMPONENTS)
   target_compile_options(${exe} PRIVATE $<$<NOT:$<CONFIG:Debug>>:${ADASTAB_TEST_OPTIMIZATION}>)
   gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600 LABELS ${component})
 endforeach()
+
+target_compile_options(adastab_test_linalg_scalars PRIVATE $<$<NOT:$<CONFIG:Debug>>:${ADASTAB_TEST_OPTIMIZATION}>)
 
 # The instantiations for float and long double compile without optimisation:
 # they check that the templates compile and run for other scalar types, and at

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "support/random_systems.hpp"
+#include "support/linalg_scalars.hpp"  // long double / float solvers compiled once
 
 namespace {
 using namespace adastab::baseline;

@@ -14,6 +14,7 @@
 #include "support/allocation_counter.hpp"  // counts every allocation of the process
 
 #include "adastab/control/policy_iteration.hpp"
+#include "support/linalg_scalars.hpp"  // long double / float solvers compiled once
 
 #include <gtest/gtest.h>
 

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "support/random_systems.hpp"
+#include "support/linalg_scalars.hpp"  // long double / float solvers compiled once
 
 namespace {
 

@@ -14,6 +14,7 @@
 #include "adastab/linalg/riccati.hpp"
 #include "adastab/linalg/stein.hpp"
 #include "support/random_systems.hpp"
+#include "support/linalg_scalars.hpp"  // long double / float solvers compiled once
 
 namespace {
 

@@ -14,6 +14,7 @@
 #include "adastab/discretize/zoh.hpp"
 #include "adastab/linalg/riccati.hpp"
 #include "support/random_systems.hpp"
+#include "support/linalg_scalars.hpp"  // long double / float solvers compiled once
 
 namespace {
 

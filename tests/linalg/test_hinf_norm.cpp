@@ -12,6 +12,7 @@
 #include <random>
 
 #include "support/random_systems.hpp"
+#include "support/linalg_scalars.hpp"  // long double / float solvers compiled once
 
 namespace {
 using adastab::linalg::hinf_norm;

@@ -8,6 +8,7 @@
 
 #include "adastab/linalg/lyapunov.hpp"
 #include "support/random_systems.hpp"
+#include "support/linalg_scalars.hpp"  // long double / float solvers compiled once
 
 namespace {
 

@@ -9,6 +9,7 @@
 
 #include "adastab/linalg/stein.hpp"
 #include "support/random_systems.hpp"
+#include "support/linalg_scalars.hpp"  // long double / float solvers compiled once
 
 namespace {
 

@@ -12,6 +12,7 @@
 #include "adastab/linalg/schur.hpp"
 #include "adastab/linalg/sylvester.hpp"
 #include "support/random_systems.hpp"
+#include "support/linalg_scalars.hpp"  // long double / float solvers compiled once
 
 namespace {
 

@@ -20,6 +20,7 @@
 #include "adastab/linalg/riccati.hpp"
 #include "adastab/simulate/linear_plant.hpp"
 #include "adastab/simulate/loop.hpp"
+#include "support/linalg_scalars.hpp"  // long double / float solvers compiled once
 
 #include <gtest/gtest.h>
 
