@@ -9,6 +9,8 @@ include(GoogleTest)
 add_library(adastab_test_support OBJECT support/allocation_counter.cpp)
 target_include_directories(adastab_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(adastab_test_support PUBLIC GTest::gtest)
+# C++17 stated, not left to the compiler's default (g++ 12 defaults to it, clang++ 14 does not).
+target_compile_features(adastab_test_support PUBLIC cxx_std_17)
 
 # The linalg solvers for long double and float, compiled once (two files, so
 # both cores share them) instead of in every test file that runs them: the test
