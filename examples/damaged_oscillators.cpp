@@ -42,7 +42,9 @@ int main(int argc, char** argv) {
   app.add_option("--k3", s.k3, "stiffness k3 before the damage [N/m] (thesis 30)")->capture_default_str();
   app.add_option("--k3-damaged", s.k3_damaged, "stiffness k3' after the damage [N/m] (thesis 0.3)")
       ->capture_default_str();
-  app.add_option("--eps-stop", s.eps_stop, "relative convergence threshold (thesis-notes 10)")->capture_default_str();
+  app.add_option("--eps-stop", s.eps_stop,
+                 "relative convergence threshold (docs/interpretations.md#excitation-guard)")
+      ->capture_default_str();
   app.add_option("--eps-start", s.eps_start, "relative change-detection threshold")->capture_default_str();
   app.add_option("--restart", restart, "after a detected change restart from: initial (K0, thesis) or held")
       ->capture_default_str()

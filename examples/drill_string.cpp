@@ -53,7 +53,8 @@ int main(int argc, char** argv) {
                  "simulated time [s]; 0 = the scenario's (8 s; 9 s for switched_friction)")
       ->capture_default_str();
   app.add_option("--limits", limits,
-                 "which voltage is clipped to [-200, 200] V: absolute (u_d + u_eps, thesis-notes 13) or error "
+                 "which voltage is clipped to [-200, 200] V: absolute (u_d + u_eps,"
+                 " docs/interpretations.md#lqg-and-drill-string-misprints) or error "
                  "(u_eps)")
       ->capture_default_str()
       ->check(CLI::IsMember({"absolute", "error"}));

@@ -84,6 +84,13 @@ endif()
 
 add_subdirectory(package)
 
+# No file outside docs/interpretations.md refers a reader to notes that are
+# not in the repository (tests/docs/check_self_contained.cmake).
+add_test(NAME docs.self_contained
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_self_contained.cmake)
+set_tests_properties(docs.self_contained PROPERTIES LABELS docs)
+
 # test_open_loop_optimal compares a result code with NLopt's own enum.
 if(TARGET test_baseline)
   target_link_libraries(test_baseline PRIVATE NLopt::nlopt)

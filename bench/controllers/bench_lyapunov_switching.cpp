@@ -27,7 +27,7 @@ struct Beam {
 // Eqs. (5.72)-(5.79) in physical damper units (u_j = c_j in N s/m):
 // A = [[0, I], [-K/mu, 0]], B_j = [[0, 0], [0, -(2/L) G_j / mu]].
 // Supports at 0.205, 0.41, 0.615, 0.82 L: no support at a node of mode 5, so
-// A + sum c_j B_j is Hurwitz (thesis-notes item 18: with 0.2, ..., 0.8 L the
+// A + sum c_j B_j is Hurwitz (docs/interpretations.md#beam-support-positions: with 0.2, ..., 0.8 L the
 // fifth mode is undamped and Assumption 3.5 fails).
 Beam make_beam() {
   const int modes = 5;

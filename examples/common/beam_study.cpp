@@ -428,7 +428,8 @@ void print_report(std::ostream& os, const std::vector<RunResult>& runs, const st
   for (double f : bp.support_fractions) os << " " << f;
   os << " L (layout '" << s.layout << "'";
   if (s.layout == "staggered")
-    os << ": Table 5.12 prints 0.205 L four times; thesis-notes 18's 0.2/0.4/0.6/0.8 L leaves mode 5 undamped"
+    os << ": Table 5.12 prints 0.205 L four times; the equidistant 0.2/0.4/0.6/0.8 L"
+          " (docs/interpretations.md#beam-support-positions) leaves mode 5 undamped"
           " (every support on its node), so the default reads 0.205 as the spacing";
   os << ")\n";
   os << "  sampling h = " << s.h << " s, Lyapunov switching alpha = -(max(0, Re lambda(F)) + " << s.alpha_margin

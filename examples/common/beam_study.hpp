@@ -18,7 +18,7 @@
 //
 // Supports: SupportLayout::staggered by default, a_j = 0.205 j L (0.205, 0.41,
 // 0.615, 0.82 L). Table 5.12 prints 0.205 L four times (a transcription
-// error); thesis-notes item 18's 0.2/0.4/0.6/0.8 L puts every support on a
+// error); docs/interpretations.md#beam-support-positions's 0.2/0.4/0.6/0.8 L puts every support on a
 // node of mode 5, which is then undamped for every control (Assumption 3.5
 // fails and Lyapunov switching cannot be built). See docs/plant_beam.md.
 //
@@ -79,7 +79,7 @@ const std::vector<std::string>& scenario_names();
 const std::vector<std::string>& controller_names();
 
 /// The study's parameters. h and alpha are not stated by the thesis
-/// (thesis-notes item 20): the defaults are our choice, --sweep shows their effect.
+/// (docs/interpretations.md#beam-horizons-h-and-alpha): the defaults are our choice, --sweep shows their effect.
 struct Settings {
   double h = 0.05;             ///< controller sampling period [s]
   double alpha_margin = 0.1;   ///< Lyapunov switching: alpha = -(max(0, Re lambda(F)) + margin) [1/s]

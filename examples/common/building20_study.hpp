@@ -103,7 +103,7 @@ struct Settings {
   double h = 0.01;          ///< sampling period [s]
   int S = 750;              ///< identifier window
   /// Samples before the first AR model. Not stated in the thesis
-  /// (thesis-notes 16): 50 (0.5 s), well above the 2 n_max + 1 the
+  /// (docs/interpretations.md#building-reference-model): 50 (0.5 s), well above the 2 n_max + 1 the
   /// identifier needs.
   int S_min = 50;
   int n_max = 9;            ///< highest AR order

@@ -15,7 +15,7 @@
 // frozen_at(t_s) by a parameter-change event at each switch instant t_s
 // (switched_friction: 1 s). The controllers measure the full error state and
 // the friction disturbance z_j(t_k) (Eq. (5.19)); saturation clips the
-// ABSOLUTE voltage u_d + u_eps to [-200, 200] V (thesis-notes item 13).
+// ABSOLUTE voltage u_d + u_eps to [-200, 200] V (docs/interpretations.md#lqg-and-drill-string-misprints).
 //
 // Metrics (the engine's exact integrals, metrics.hpp):
 //   J_x = int eps' Q eps dt, Q = blkdiag(I_8, 0) (Eqs. (5.26), (5.28));
@@ -122,7 +122,7 @@ struct Settings {
   int csv_stride = 1;
   bool show_progress = true;
   /// false (default): the absolute voltage u_d + u_eps is clipped to [-200, 200] V
-  /// (thesis-notes item 13); true: u_eps itself is clipped to [-200, 200] V.
+  /// (docs/interpretations.md#lqg-and-drill-string-misprints); true: u_eps itself is clipped to [-200, 200] V.
   bool limits_on_error = false;
   // spectral sweep (Figs. 5.15-5.16)
   int sweep_points = 30;
@@ -145,7 +145,7 @@ struct Settings {
 adastab::plants::DrillStringScenario<double> make_scenario(const std::string& name, const Settings& s);
 
 /// Limits of the controller output u_eps: the absolute voltage u_d + u_eps in
-/// [u_min, u_max] (thesis-notes item 13, default), or u_eps itself in
+/// [u_min, u_max] (docs/interpretations.md#lqg-and-drill-string-misprints, default), or u_eps itself in
 /// [u_min, u_max] (Settings::limits_on_error, the other reading).
 Vec control_lower(const DsPlant& p, const Settings& s);
 Vec control_upper(const DsPlant& p, const Settings& s);

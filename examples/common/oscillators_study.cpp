@@ -291,7 +291,7 @@ void print_report(std::ostream& os, const std::vector<RunResult>& runs, const Se
      << " s\n";
   os << "  policy iteration: N = " << s.measurements << ", dt = " << s.dt() << " s, h = N dt = " << s.h
      << " s, K0 = [0 0 0 4] (u = -K x; thesis [0 0 0 -4] in u = K x), eps_stop = " << s.eps_stop
-     << ", eps_start = " << s.eps_start << " (relative, thesis-notes 9-10)\n";
+     << ", eps_start = " << s.eps_start << " (relative, docs/interpretations.md#excitation-guard)\n";
   os << "  controllers sampled every " << s.sample_time() << " s (zero-order hold); costs J = int x'x + u^2 dt"
      << " (Eq. 5.100), exact integrals of the simulated trajectory\n\n";
   const RunResult* pi = nullptr;

@@ -6,7 +6,7 @@
 // once in oscillators_study.cpp (the adastab_studies library).
 //
 // Scenario `stiffness_loss`: k3 = 30 N/m drops to k3' = 0.3 N/m at Ts = 30 s
-// and the state is reset to x0 there (thesis-notes item 22); T_end = 60 s.
+// and the state is reset to x0 there (docs/interpretations.md#state-reset-at-damage); T_end = 60 s.
 // The plant is a simulate::LinearPlant advanced exactly (matrix
 // exponentials); the damage is one engine Event (parameter change + reset),
 // which splits the sample that contains Ts. Costs J = int x'Qx + u'Ru
@@ -17,7 +17,7 @@
 //  * policy_iteration: PolicyIteration(B, Q, R, K0 = [0 0 0 4]) (the thesis'
 //    [0 0 0 -4] in u = K x), N measurements dt = h / N apart (h = 1.65 s,
 //    N = 10), thresholds as plants::DamagedOscillators::policy_iteration_options()
-//    (relative eps_stop = 1e-3, eps_start = 0.05, thesis-notes items 8-10).
+//    (relative eps_stop = 1e-3, eps_start = 0.05, docs/interpretations.md#measurement-times to #excitation-guard).
 //    It is fed the engine's exact running cost of each sample (note 11).
 //  * lqr: u = -K x with the CARE gain of the undamaged plant (k3 = 30).
 // Both are sampled every dt / substeps (default 1.65 ms) with zero-order hold:

@@ -209,7 +209,7 @@ TEST(ClippedLqr, NeverInjectsEnergy) {
 }
 
 TEST(ClippedLqr, ThesisSupportPositionsLeaveMode5Uncontrollable) {
-  // thesis-notes item 18: a_j = 0.2, 0.4, 0.6, 0.8 L are nodes of mode 5.
+  // docs/interpretations.md#beam-support-positions: a_j = 0.2, 0.4, 0.6, 0.8 L are nodes of mode 5.
   const SemiActiveBeam b = adastab::test::semi_active_beam(5, {0.2, 0.4, 0.6, 0.8});
   try {
     Ctrl c(b.A, b.B, b.Bz, b.umin, b.umax, b.Q, kR * Mat::Identity(4, 4), physical_options(b));

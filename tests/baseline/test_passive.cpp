@@ -84,7 +84,7 @@ TEST(Passive, ClosedLoopCostMatchesLyapunov) {
 }
 
 TEST(Passive, AssumptionThreeFive) {
-  // thesis-notes item 18: with a_j = 0.2, 0.4, 0.6, 0.8 L mode 5 has nodes at every support,
+  // docs/interpretations.md#beam-support-positions: with a_j = 0.2, 0.4, 0.6, 0.8 L mode 5 has nodes at every support,
   // so A + sum u0_j B_j is never Hurwitz.
   const auto b = adastab::test::semi_active_beam(5, {0.2, 0.4, 0.6, 0.8});
   try {

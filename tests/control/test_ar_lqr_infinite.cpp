@@ -224,7 +224,7 @@ TEST(ArLqrInfinite, UnstableAr1ShiftsAlphaToBetaOverRho) {
   run_scalar(c, AlphaPolicy::Exact, ArLqrPath::Structured);
   run_scalar(c, AlphaPolicy::Exact, ArLqrPath::Naive);
   run_scalar(c, AlphaPolicy::Cached, ArLqrPath::Structured);
-  const ScalarCase c1{0.9, 1.0, 1.0, 1.0, 1.0, 0.2};  // rho = 1 exactly (thesis-notes item 4)
+  const ScalarCase c1{0.9, 1.0, 1.0, 1.0, 1.0, 0.2};  // rho = 1 exactly (docs/interpretations.md#alpha-shift-threshold)
   run_scalar(c1, AlphaPolicy::Exact, ArLqrPath::Structured);
   const ScalarCase c2{0.9, 1.0, 1.0, 0.995, 1.0, 0.2};  // beta <= rho < 1 still shifts
   run_scalar(c2, AlphaPolicy::Exact, ArLqrPath::Structured);

@@ -262,7 +262,7 @@ TEST(PolicyIteration, IdentifiesLyapunovValueFunctionOfFixedPolicy) {
 }
 
 // Theorem 4.1 on the Sec. 5.4 scenario, including the stiffness drop at Ts =
-// 30 s with the state reset to x0 (thesis-notes item 22).
+// 30 s with the state reset to x0 (docs/interpretations.md#state-reset-at-damage).
 TEST(PolicyIteration, ConvergesToCareGainBeforeAndAfterStiffnessLoss) {
   ExactPlant plant = oscillators_plant(30.0);
   plant.has_jump = true;
@@ -463,7 +463,7 @@ TEST(PolicyIteration, GuardPreventsFalseDetectionWhileSettled) {
 }
 
 // The same run without the guard (max_condition huge): the settled intervals
-// give garbage value functions (thesis-notes item 10).
+// give garbage value functions (docs/interpretations.md#excitation-guard).
 TEST(PolicyIteration, WithoutGuardSettledIntervalsRaiseFalseDetections) {
   ExactPlant plant = oscillators_plant(30.0);
   PolicyIterationOptions<double> o;

@@ -8,7 +8,7 @@
 //    (Lyapunov switching, u0* = 1) beats passive damping (Theorem 3.5's
 //    bound) and comes within 1.3 of the optimum (Table 5.14: 1.07-1.19);
 //  * the --json summary carries the names scripts rely on;
-//  * bad settings are rejected; the equidistant supports of thesis-notes 18
+//  * bad settings are rejected; the equidistant supports of docs/interpretations.md#beam-support-positions
 //    leave mode 5 undamped and the switching law refuses the plant.
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // Companion realisation and continuous generator (item 2); parametric models
-// of Algorithm 3.2 (item 5): moving load (Eqs. (5.82)-(5.90), thesis-notes
-// item 19) and sinusoid, checked against the closed-form force.
+// of Algorithm 3.2 (item 5): moving load (Eqs. (5.82)-(5.90),
+// docs/interpretations.md#moving-load-model) and sinusoid, checked against the closed-form force.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -261,7 +261,7 @@ TEST(BeamMovingLoad, PhysicalAndNormalisedUnitsGiveTheSameDynamics) {
   EXPECT_EQ(beam.passive_control()(1), 1.0);
 }
 
-// Support layouts (thesis-notes item 18): at 0.2/0.4/0.6/0.8 L mode 5 has a
+// Support layouts (docs/interpretations.md#beam-support-positions): at 0.2/0.4/0.6/0.8 L mode 5 has a
 // node at every support, so no control makes A + sum u B_j Hurwitz
 // (Assumption 3.5 fails); the default staggered layout damps every mode.
 TEST(BeamMovingLoad, SupportLayoutsAndAssumption35) {

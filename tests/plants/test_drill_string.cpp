@@ -1,6 +1,6 @@
 // Drill-string plant (thesis Sec. 5.1): friction (5.1) piecewise, the linear
 // part (5.2)-(5.8) against independently built matrices and eigenproblems,
-// the reference motion (5.13)-(5.14) with thesis-notes item 13, the error
+// the reference motion (5.13)-(5.14) with docs/interpretations.md#lqg-and-drill-string-misprints, the error
 // coordinates (5.16), the open-loop stick-slip limit cycle, the noise, the
 // spectral-sweep helpers, and every precondition's error.
 #include <gtest/gtest.h>
@@ -116,7 +116,7 @@ TEST(DrillStringFriction, ParameterSetsAreTheThesisTables) {
   EXPECT_EQ(table_5_4_T2().T_B, 160.0);
   // Table 5.3: "chosen to provide an unchanged friction torque value for w_d".
   EXPECT_NEAR(friction_torque(a, 10.0), friction_torque(b, 10.0), 1e-5);
-  // thesis-notes item 12.
+  // docs/interpretations.md#missing-table-5-2.
   EXPECT_EQ(single_friction_parameters().T_B, a.T_B);
 }
 

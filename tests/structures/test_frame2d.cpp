@@ -201,7 +201,7 @@ TEST(Frame2d, RayleighCoefficients) {
   const auto t = RayleighCoefficients<double>::thesis();
   EXPECT_EQ(t.alpha, 0.015277);
   EXPECT_EQ(t.beta, 0.12466);
-  // thesis-notes item 15: the thesis' values are the Hz-as-rad/s reading
+  // docs/interpretations.md#rayleigh-coefficients: the thesis' values are the Hz-as-rad/s reading
   const auto hz = RayleighCoefficients<double>::from_damping_ratio_hz_as_rad(0.05, 0.205, 0.597);
   EXPECT_NEAR(hz.alpha / t.alpha, 1.0, 2e-3);
   EXPECT_NEAR(hz.beta / t.beta, 1.0, 1e-3);

@@ -3,7 +3,7 @@
 // Sec. 5.1; Eqs. (5.46)-(5.48), (5.51), (5.54)-(5.55) for the building of
 // Sec. 5.2), an OUTPUT-FEEDBACK AdaptiveController.
 //
-// Per sampling instant t_k (Algorithm 5.1 with thesis-notes item 13: B_D
+// Per sampling instant t_k (Algorithm 5.1 with docs/interpretations.md#lqg-and-drill-string-misprints: B_D
 // u(k-1) once, L -> C, the standard steady-state filter of estimate/kalman.hpp;
 // the stepping below is estimate::SampledStateEstimator, shared with
 // control::EstimatedStateFeedback):
@@ -36,7 +36,7 @@
 // = 0; C must be n x n, e.g. the full-state measurement y = x + v of Sec. 5.1,
 // Eq. (5.23), where the loop adds the sensor noise to the state).
 //
-// Initial estimate (not stated by the thesis; thesis-notes item 13): by
+// Initial estimate (not stated by the thesis; docs/interpretations.md#lqg-and-drill-string-misprints): by
 // default the first sample, x^ = C^+ (y - D u - Dz z) (exact for C = I);
 // options.initial_estimate = Prior uses the prior mean options.x0 (default 0)
 // and corrects it with the first sample. Before the first update the known

@@ -84,7 +84,7 @@
 // the result is a local optimum, reported with its projected-gradient norm.
 //
 // Differences from the thesis (Sec. 5.3: CasADi, direct multiple shooting,
-// thesis-notes item 21): single shooting with exact (matrix-exponential)
+// docs/interpretations.md#open-loop-optimum): single shooting with exact (matrix-exponential)
 // propagation instead of an ODE integrator plus continuity constraints; the
 // gradient is exact up to roundoff (no integrator error); the disturbance is
 // piecewise polynomial on a chosen sub-grid instead of the exact load.

@@ -18,7 +18,7 @@
 // B~_j = blkdiag(B_j, 0). The law (Eq. 3.99, Alg. 3.5 step 6):
 //     uh_j = -sgn(y' P B~_j y),  y = [x; x_z0],  A~' P + P A~ + Q~ = 0.
 //
-// Block structure (derived here, DESIGN.md section 5). With P = [[P11, P12],
+// Block structure (derived here). With P = [[P11, P12],
 // [P12', P22]], only the (1,1) block of B~_j is non-zero, so
 //     y' P B~_j y = x' P11 B_j x + x_z' P12' B_j x = a' (B_j x),
 //     a = P11 x + P12 x_z                       (no factor 2; P22 never used)
@@ -37,12 +37,12 @@
 // the quasi-triangular sweep S Z + Z (R + 2 alpha I) = -V' P11 B_z C_z W with
 // F = W R W', and a = P11 x + V Z W' x_z: O(n_z^3 + n^2 n_z + n n_z^2 + m n^2).
 //
-// Alpha (Theorem 3.3, thesis-notes item 5): alpha_i = -(max(0, max Re
+// Alpha (Theorem 3.3, docs/interpretations.md#discrete-and-continuous-alpha-shift): alpha_i = -(max(0, max Re
 // lambda(F)) + alpha_margin). A cached alpha_c is reused when it keeps
 // Theorem 3.3's condition with an effective margin -max(0, Re) - alpha_c
 // within alpha_tolerance * alpha_margin of the requested one.
 //
-// Value at a zero switching function (thesis-notes item 6): uh_j = u0h_j (the
+// Value at a zero switching function (docs/interpretations.md#switching-at-zero): uh_j = u0h_j (the
 // base control). Optional dead band: |s_j| <= dead_band * ||a|| ||B_j x||
 // (the cosine of the angle between a and B_j x, dimensionless) gives the base
 // control (DeadBandMode::BaseControl) or keeps the channel's previous value

@@ -18,7 +18,7 @@
 // The controller is updated at sampling instants (any rate; typically exactly
 // the measurement spacing dt). A *measurement* is taken at the first instant
 // of an interval and then whenever at least `measurement_spacing` seconds
-// have passed since the previous measurement (thesis-notes item 8: states
+// have passed since the previous measurement (docs/interpretations.md#measurement-times: states
 // x(t_i + k dt), k = 0..N, N = 10 for the thesis' n = 4, dt = 0.165 s).
 // Between two measurements the running cost
 //     q_j = int x'Q x + u'R u dt = int x'(Q + K_i' R K_i) x dt     (Eq. (4.31))
@@ -39,12 +39,12 @@
 //   * learning: if ||P_i - P_{i-1}||_F <= eps_stop ||P_i||_F the iteration
 //     has converged and the policy is held (by default after one final
 //     improvement step K = R^-1 B' P_i); otherwise K_{i+1} = R^-1 B' P_i;
-//   * holding (thesis-notes item 9): only the change test
+//   * holding (docs/interpretations.md#learning-and-holding): only the change test
 //     ||P_i - P_ref||_F >= eps_start ||P_ref||_F is made (P_ref: the value
 //     function at convergence); a change restarts learning from K0 (the
 //     thesis, Sec. 4.2 and Alg. 4.1 line 10) or, as an option, from the held
 //     policy.
-// Excitation guard (thesis-notes item 10): an interval whose equilibrated
+// Excitation guard (docs/interpretations.md#excitation-guard): an interval whose equilibrated
 // regression matrix has cond_1(R) > max_condition, or whose largest sampled
 // state norm is <= state_noise_floor, is not used (neither for learning nor
 // for change detection); the update reports FallbackReason::ExcitationTooLow.

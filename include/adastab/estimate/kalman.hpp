@@ -1,7 +1,7 @@
 // adastab/estimate/kalman.hpp -- steady-state discrete Kalman filter with
 // known inputs and a measured disturbance (thesis Sec. 5.1 Eqs. (5.23)-(5.25),
 // Algorithm 5.1 step 2; Sec. 5.2 Eqs. (5.45)-(5.48), with the typos of
-// thesis-notes item 13 corrected: the standard steady-state filter).
+// docs/interpretations.md#lqg-and-drill-string-misprints corrected: the standard steady-state filter).
 //
 // Model (sample j = instant t_j at which the sensor sample was TAKEN):
 //     x(j+1) = Ad x(j) + Bd u(j) + Bzd z(j) + G w(j),     w ~ N(0, W),
@@ -196,7 +196,7 @@ class SteadyStateKalman {
 
   /// Initial estimate from one sample instead of a prior: x^(j|j) =
   /// C^+ (y - D u - Dz z), the minimum-norm least-squares state (exact when C
-  /// has full column rank, e.g. C = I in Sec. 5.1; thesis-notes item 13: the
+  /// has full column rank, e.g. C = I in Sec. 5.1; docs/interpretations.md#lqg-and-drill-string-misprints: the
   /// LQG's initial estimate is "the first measurement"). C^+ is computed once
   /// by the constructor. A non-finite y leaves the estimate unchanged.
   const Vector& initialize_from_measurement(const VectorRef& y, const VectorRef& u, const VectorRef& z);

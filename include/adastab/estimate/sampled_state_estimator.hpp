@@ -3,7 +3,7 @@
 // output-feedback controller (baseline::Lqg, control::EstimatedStateFeedback)
 // does at each instant t_k to obtain the estimate of the CURRENT state x(k)
 // it feeds back (thesis Algorithm 5.1 step 2; Sec. 5.2 Eqs. (5.46)-(5.48);
-// thesis-notes item 13: B_D u(k-1) once, L -> C, i.e. the standard
+// docs/interpretations.md#lqg-and-drill-string-misprints: B_D u(k-1) once, L -> C, i.e. the standard
 // steady-state filter of estimate/kalman.hpp).
 //
 // step(k, y, u_prev, z) at sampling instant t_k, with u_prev = u(k-1) the
@@ -25,7 +25,7 @@
 // kalman.hpp; the estimation error decays like rho(Ad - L C)^k).
 //
 // First sample (the initial estimate is not stated by the thesis;
-// thesis-notes item 13): InitialEstimate::FirstMeasurement (default) takes
+// docs/interpretations.md#lqg-and-drill-string-misprints): InitialEstimate::FirstMeasurement (default) takes
 // x^ = C^+ (y - D u - Dz z) from the first sample (exact for C = I);
 // InitialEstimate::Prior starts from the prior mean options.x0 (default 0)
 // and corrects it with the first sample. The known inputs before the first
@@ -63,7 +63,7 @@
 namespace adastab {
 namespace estimate {
 
-/// How the first sample initialises the estimate (thesis-notes item 13).
+/// How the first sample initialises the estimate (docs/interpretations.md#lqg-and-drill-string-misprints).
 enum class InitialEstimate {
   FirstMeasurement,  ///< x^ = C^+ (y - D u - Dz z) from the first sample (default)
   Prior,             ///< prior mean options.x0, corrected by the first sample

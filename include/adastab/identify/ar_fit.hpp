@@ -6,14 +6,14 @@
 // equations  z_k = [z_{k-1} ... z_{k-n}] theta,  k = n .. N-1  (Eq. (3.12)),
 // M = N - n of them. theta minimises the residual sum of squares R_LSE.
 // Instead of the pseudoinverse of the normal matrix H (Eqs. (3.13)-(3.15);
-// thesis-notes item 1) the data matrix itself is factored by a complete
+// docs/interpretations.md#ar-least-squares) the data matrix itself is factored by a complete
 // orthogonal decomposition: accurate to ~eps cond(X) rather than eps cond(X)^2,
 // and rank-revealing, so a rank-deficient window (constant, zero, a pure
 // sinusoid at order >= 3) gives the minimum-norm solution and a flag, never NaN.
 //
 // fit_ar_fpe(z, n_max): every order n = 1..n_max is fitted on the SAME
 // equations k = n_max .. N-1 (M = N - n_max), so that the criteria compare
-// like with like (thesis-notes item 2), and Akaike's final prediction error
+// like with like (docs/interpretations.md#fpe-order-selection), and Akaike's final prediction error
 //     FPE_n = sigma2_n (M + n) / (M - n),   sigma2_n = R_LSE,n / M
 // replaces Eq. (3.19) (whose R_LSE is a sum over an order-dependent range).
 // Selection: the lowest FPE among the orders whose regressor matrix has full
@@ -135,7 +135,7 @@ ArFit<typename Derived::Scalar> fit_ar(
 }
 
 /// Fits orders 1..n_max on the common equations k = n_max..N-1 and selects by
-/// Akaike's FPE (Eq. (3.19), thesis-notes item 2), ties -> lowest order.
+/// Akaike's FPE (Eq. (3.19), docs/interpretations.md#fpe-order-selection), ties -> lowest order.
 /// @throws InvalidArgument ("n_max" < 1, "z" shorter than 2 n_max + 1 or
 ///   non-finite), DimensionError ("z" not a vector).
 template <typename Derived>

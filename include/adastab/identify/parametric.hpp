@@ -10,7 +10,7 @@
 // caller-owned storage (no allocation), realisation() is the allocating form.
 //
 // MovingLoadModel: beam under a moving force, Sec. 5.3 Eqs. (5.82)-(5.90) with
-// the corrections of thesis-notes item 19. gamma = [p_i, v_i] (position and
+// the corrections of docs/interpretations.md#moving-load-model. gamma = [p_i, v_i] (position and
 // velocity of the load). With s_l(t) = sin(l pi p(t) / L), l = 1..n, and
 // p(t) = p_i + v_i (t - t_i) (Eq. (5.83)):
 //     x_z  = [s; s'],  x_z0 = [sin(l pi p_i/L); (l pi v_i/L) cos(l pi p_i/L)]

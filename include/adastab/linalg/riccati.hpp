@@ -4,7 +4,7 @@
 // tested, float compiles and is smoke-tested):
 //
 //  * solve_dare(A, B, Q, R, options): the discrete algebraic Riccati equation
-//    (thesis Eq. (3.34), with the transposes of thesis-notes item 3 corrected)
+//    (thesis Eq. (3.34), with the transposes of docs/interpretations.md#riccati-transposes corrected)
 //        A'PA - P - (A'PB + N)(R + B'PB)^-1 (B'PA + N') + Q = 0,
 //        K = (R + B'PB)^-1 (B'PA + N'),          u = -K x,
 //    and, with options.alpha < 1, the same equation for the shifted pair
@@ -18,7 +18,8 @@
 //        A'P + PA - (PB + N) R^-1 (B'P + N') + Q = 0,   K = R^-1 (B'P + N').
 //    options.alpha must be 1 here: the continuous decay of Sec. 3.4 is a shift
 //    of A by a multiple of I (exp(2 alpha t)), a different thing, kept apart by
-//    name (DESIGN.md, conventions); pass A - alpha I yourself.
+//    name (docs/interpretations.md#discrete-and-continuous-alpha-shift);
+//    pass A - alpha I yourself.
 //  * solve_dre(A, B, Q, R, horizon, terminal, options): the finite-horizon
 //    backward recursion of Eq. (3.28)/(3.29) (transposes corrected):
 //        P(T) = terminal,
@@ -319,7 +320,7 @@ RiccatiResult<typename DerivedA::Scalar> solve_care(
 }
 
 /// Finite-horizon discrete Riccati difference equation, Eq. (3.28)/(3.29)
-/// (transposes corrected, thesis-notes item 3), backwards from P(T) = terminal:
+/// (transposes corrected, docs/interpretations.md#riccati-transposes), backwards from P(T) = terminal:
 ///   K(k) = (R + B'P(k+1)B)^-1 (B'P(k+1)A + N'),
 ///   P(k) = Q + A'P(k+1)A - (A'P(k+1)B + N) K(k).
 /// Each step: S = R + B'PB by Cholesky (S = L L'), Y = L^-1 (B'PA + N'),

@@ -27,7 +27,7 @@
 //     A   = [[0, I], [-K/mu, -C_s/mu]],   B_j = -2/(L mu) [[0, 0], [0, G_j]].
 // Both give the same dynamics (A_n + sum u B_n = A_p + sum c(u) B_p).
 // Load input (Eq. (5.77)): F(s) = P b(s), b(s) = [0; -(1/mu) phi(s)] for
-// 0 <= s < L, and 0 off the beam (Eq. (5.68); thesis-notes item 19: the load
+// 0 <= s < L, and 0 off the beam (Eq. (5.68); docs/interpretations.md#moving-load-model: the load
 // has left at s >= L). In the disturbance-model form of Sec. 3.4 the forcing
 // is B_z z with z = C_z x_z from identify::MovingLoadModel (Eq. (5.89) with
 // note 19's fix), gamma = [s, v]: B_z = I (2n x 2n) for its `full` output,
@@ -41,7 +41,7 @@
 // carries an extra factor 1/2 that (5.70) drops; the thesis reports only
 // ratios (Table 5.14), where the factor cancels. We use (5.78).
 //
-// Support positions (thesis-notes item 18; docs/plant_beam.md)
+// Support positions (docs/interpretations.md#beam-support-positions; docs/plant_beam.md)
 // ------------------------------------------------------------
 // Table 5.12 lists a_1..a_4 = 0.205 L (a transcription error: the thesis'
 // figures show four different controls, coincident supports would give four
@@ -56,7 +56,7 @@
 // Both other readings are options (SupportLayout::equidistant,
 // SupportLayout::table_literal) and any fractions can be given.
 //
-// Load motions (Eqs. (5.91)-(5.94), Table 5.13, thesis-notes item 20)
+// Load motions (Eqs. (5.91)-(5.94), Table 5.13, docs/interpretations.md#beam-horizons-h-and-alpha)
 // ------------------------------------------------------------------
 // Piecewise constant acceleration; the position is clamped at L once reached
 // (the load has left; speed and acceleration are then 0). For L = 120 m:
@@ -99,7 +99,7 @@
 namespace adastab {
 namespace plants {
 
-/// Where the four supports sit (thesis-notes item 18, docs/plant_beam.md).
+/// Where the four supports sit (docs/interpretations.md#beam-support-positions, docs/plant_beam.md).
 enum class SupportLayout {
   staggered,     ///< a_j = 0.205 j L (0.205, 0.41, 0.615, 0.82 L) -- default, all modes damped
   equidistant,   ///< a_j = 0.2 j L (note 18's reading); modes 5, 10, ... undamped

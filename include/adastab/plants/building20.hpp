@@ -62,7 +62,7 @@
 //  known input x_g''. Sensors (Sec. 5.2): idealised, one-sample delay
 //  tau = h = 0.01 s (simulate loop option sensor_delay and the filter's
 //  MeasurementDelay::OneSample), optional Gaussian noise (not given in the
-//  thesis, thesis-notes item 16: off by default). building20_loop_options()
+//  thesis, docs/interpretations.md#building-reference-model: off by default). building20_loop_options()
 //  collects these.
 //
 // The thesis author's own SM (data/benchmark20/wasilewski_20dof_model/,

@@ -3,7 +3,7 @@
 // Eq. (5.58), the control effort ||u||_2 and the actuator peak force against
 // the 897 kN capacity; the thesis' Tables 5.6 and 5.8-5.11 as data.
 //
-// Definitions (Table 5.7, Remark 5.1; thesis-notes item 16: NOT normalised by
+// Definitions (Table 5.7, Remark 5.1; docs/interpretations.md#building-reference-model: NOT normalised by
 // an uncontrolled response; l_i = the storey height below floor i)
 // ------------------------------------------------------------------------
 //  q_i floor displacement relative to the ground, d_i = q_i - q_{i-1} (q_0 = 0)

@@ -173,7 +173,7 @@ class ActuatedFramePlant final : public simulate::Plant<double> {
 };
 
 /// The RM's matrices and maps (Rayleigh damping with the given coefficients;
-/// thesis-notes item 15: RayleighCoefficients<double>::thesis() reproduces
+/// docs/interpretations.md#rayleigh-coefficients: RayleighCoefficients<double>::thesis() reproduces
 /// the thesis). B_a is scaled to actuator.per_storey actuators per storey
 /// (the frame's maps have one per column line, six).
 /// @throws InvalidArgument (coefficients, an empty frame).

@@ -12,7 +12,7 @@
 //     x' = A(k3) x + B u,  A(k3) = [[0, I], [-M^-1 K(k3), 0]],  B = [0; 0; 0; 1/m2].
 // The damage: k3 on [0, Ts), k3' = k3_damaged on [Ts, T_end] (the text's
 // words; Eq. (5.96)'s Heaviside form with H(0) = 1 would add both at t = Ts).
-// At Ts the state is reset to x0 (thesis-notes item 22) so that both halves
+// At Ts the state is reset to x0 (docs/interpretations.md#state-reset-at-damage) so that both halves
 // start alike.
 //
 // Cost (Eq. (5.100)): J = int (x'Qx + u'Ru) dt, Q = I, R = 1 (Eq. (5.102)),
@@ -24,7 +24,7 @@
 //   u = K x (Eq. (5.104), a damper on m2). This library uses u = -K x: K0()
 //   returns PolicyIteration::from_thesis_gain(K0_thesis()) = [0 0 0 4].
 //   N = 10, dt = 0.165 s, h = N dt = 1.65 s, measurement times d_j = (j-1) dt
-//   (thesis-notes item 8). The thesis' eps_start = 1, eps_stop = 1e-10 are
+//   (docs/interpretations.md#measurement-times). The thesis' eps_start = 1, eps_stop = 1e-10 are
 //   absolute on theta and eps_stop is unreachable (note 10); the library's
 //   thresholds are relative ||P_i - P_ref||_F / ||P_ref||_F: eps_stop = 1e-3
 //   (note 10), eps_start = 0.05, change test only while holding (note 9),
@@ -58,7 +58,7 @@ struct OscillatorParameters {
   Scalar k3_damaged = Scalar(0.3);         ///< k3' after the damage [N/m]
   Scalar Ts = Scalar(30);                  ///< damage time [s]
   Scalar T_end = Scalar(60);               ///< simulation end [s]
-  /// Reset the state to x0 at Ts (thesis-notes item 22; the thesis does).
+  /// Reset the state to x0 at Ts (docs/interpretations.md#state-reset-at-damage; the thesis does).
   bool reset_state_at_damage = true;
   Vector x0 = (Vector(4) << Scalar(5e-2), Scalar(0), Scalar(0), Scalar(0)).finished();  ///< Eq. (5.101)
   Matrix Q = Matrix::Identity(4, 4);       ///< Eq. (5.102)
@@ -108,8 +108,8 @@ class DamagedOscillators {
   /// The same law in the library convention u = -K x: [0 0 0 4].
   static Matrix K0();
 
-  /// Policy-iteration settings of Sec. 5.4 with thesis-notes items 8-10 (see
-  /// the header comment): dt = 0.165 s, N = 10 (h = 1.65 s), relative
+  /// Policy-iteration settings of Sec. 5.4 (docs/interpretations.md,
+  /// #measurement-times to #excitation-guard; see the header comment): dt = 0.165 s, N = 10 (h = 1.65 s), relative
   /// eps_stop = 1e-3, eps_start = 0.05, restart from K0.
   static PolicyIterationOptions<Scalar> policy_iteration_options();
   /// Adaptation period h = N dt of the options above (1.65 s).

@@ -17,7 +17,7 @@
 // not a Karnopp stick switch). It is continuous (C0) everywhere, piecewise
 // smooth, with slope jumps at |w| = w_c; in the stick band its slope is
 // about T_B / w_c = 2e6..3e6 N m s/rad, i.e. a plant eigenvalue near -2.6e6
-// 1/s (thesis-notes item 14): integrate between samples with a stiff method
+// 1/s (docs/interpretations.md#stiff-friction): integrate between samples with a stiff method
 // (CVODE BDF) using jacobian(); kink_functions() give root functions for the
 // slope jumps and event_times() the parameter switches.
 //
@@ -25,7 +25,7 @@
 // desired speed w_d:
 //   x_d(t) = [w_d t, w_d t + xi1, w_d t + xi2, w_d t + xi3, w_d x4, T_ref_sum],
 //   u_d = (R_DC T_ref_sum + K_e^2 w_d) / K_e,
-//   xi per Eq. (5.14) with thesis-notes item 13 (xi3 numerator
+//   xi per Eq. (5.14) with docs/interpretations.md#lqg-and-drill-string-misprints (xi3 numerator
 //   k1 k2 + k2 k3 + k3 k1), generalised to any friction bodies (Eq. (5.32)),
 //   T_ref_j = T_j(t = 0, w_d) (the friction of the first phase; Table 5.3's two
 //   stages give the same T(w_d) to 3e-6 N m, as the thesis intends),
@@ -130,8 +130,8 @@ FrictionParameters<Scalar> table_5_4_T1();
 /// Table 5.4, T2 (on body 2): T_C 100, T_B 160.
 template <typename Scalar = double>
 FrictionParameters<Scalar> table_5_4_T2();
-/// Scenario 1 (Table 5.2 is missing from the thesis text): thesis-notes item
-/// 12 -- the first stage of Table 5.3.
+/// Scenario 1 (Table 5.2 is missing from the thesis text): the first stage
+/// of Table 5.3 (docs/interpretations.md#missing-table-5-2).
 template <typename Scalar = double>
 FrictionParameters<Scalar> single_friction_parameters();
 
@@ -220,7 +220,7 @@ DsMatrix<Scalar> drill_string_Bz(const DrillStringParameters<Scalar>& p, const s
 
 /// Static twist xi_i = phi_i - phi0 (i = 1..3) at the reference motion under
 /// constant friction torques T_j on bodies b_j (Eqs. (5.14), (5.32), with
-/// thesis-notes item 13): spring i carries the sum of the torques on the bodies
+/// docs/interpretations.md#lqg-and-drill-string-misprints): spring i carries the sum of the torques on the bodies
 /// beyond it, so xi_i = -sum_{l<=i} (1/k_l) sum_{j: b_j >= l} T_j.
 template <typename Scalar>
 std::array<Scalar, 3> drill_string_static_twist(const DrillStringParameters<Scalar>& p,
@@ -268,8 +268,8 @@ struct DrillStringScenario {
 std::vector<std::string> drill_string_scenario_names();
 
 /// The thesis' drill-string scenarios by name (Sec. 5.1, "Numerical results"):
-///  * single_friction: Table 5.2 missing -> Table 5.3 first stage (thesis-notes
-///    12), w_d = 10 rad/s, x(0) = 0, T_F = 8 s.
+///  * single_friction: Table 5.2 missing -> Table 5.3 first stage
+///    (docs/interpretations.md#missing-table-5-2), w_d = 10 rad/s, x(0) = 0, T_F = 8 s.
 ///  * noise_1, noise_200: the same plus uniform noise of variance g = 1 and
 ///    200 N^2 m^2 added to the friction torque (held over noise_hold = 5 ms),
 ///    T_F = 8 s.
@@ -391,7 +391,7 @@ struct DrillStringMetricWeights {
 
 /// The drill string under one scenario, in error coordinates (Eq. (5.16)).
 /// Input: u_eps = u - u_d (the controller's output); the voltage limits in
-/// these coordinates are [u_min - u_d, u_max - u_d] (thesis-notes item 13:
+/// these coordinates are [u_min - u_d, u_max - u_d] (docs/interpretations.md#lqg-and-drill-string-misprints:
 /// the ABSOLUTE voltage is clipped to [-200, 200] V).
 /// rhs(), jacobian(), disturbance(), noise(), kink_functions() do not allocate.
 ///

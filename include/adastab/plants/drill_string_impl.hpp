@@ -287,7 +287,7 @@ DrillStringScenario<Scalar> drill_string_scenario(const std::string& name, std::
   };
   const std::string note12 =
       "Table 5.2 (friction of scenario 1) is missing from the thesis: the first stage of Table 5.3 is "
-      "used (thesis-notes item 12); compare the controllers by ratio as well as by value.";
+      "used (docs/interpretations.md#missing-table-5-2); compare the controllers by ratio as well as by value.";
   if (name == "single_friction") {
     s.description = "single friction characteristic at the bit, w_d = 10 rad/s, from rest";
     s.duration = Scalar(8);

@@ -3,7 +3,7 @@
 // ODEs y' = f(t, y) in double precision.
 //
 // Why CVODE: the drill-string friction of Eq. (5.1) has a stick band of width
-// w_c = 1e-4 rad/s (thesis-notes item 14), which makes the plant stiff; an
+// w_c = 1e-4 rad/s (docs/interpretations.md#stiff-friction), which makes the plant stiff; an
 // explicit method would need steps of the order of the stick band's time
 // constant. CVODE (Hindmarsh et al., "SUNDIALS: Suite of nonlinear and
 // differential/algebraic equation solvers", ACM TOMS 31(3), 2005) is a well

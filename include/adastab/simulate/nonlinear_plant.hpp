@@ -7,7 +7,7 @@
 //     z(s) = z0 + (s - t)/h (z1 - z0)             (first-order hold),
 // from t to exactly t + h, restarting CVODE at t (the held u jumps at every
 // sampling instant, so BDF history must not be carried across it). c(t + h)
-// is the state-cost integral int x'Q x (thesis-notes item 11: the running cost
+// is the state-cost integral int x'Q x (docs/interpretations.md#cost-integrals: the running cost
 // is integrated with the plant, not summed from samples); it is under CVODE's
 // error control with the absolute tolerance cost_absolute_tolerance, so its
 // error is of the order of the tolerances (test_simulate_nonlinear_plant

@@ -27,7 +27,7 @@
 //  the record.
 //
 //  Damping: Rayleigh, C = alpha M + beta K (thesis Sec. 5.2), see
-//  RayleighCoefficients and thesis-notes item 15 for the two readings of the
+//  RayleighCoefficients and docs/interpretations.md#rayleigh-coefficients for the two readings of the
 //  thesis' coefficients.
 //
 //  Storeys, floors and actuators: given the joint nodes of each level, the
@@ -73,7 +73,7 @@ struct RayleighCoefficients {
   Scalar beta = Scalar(0);   ///< [s]
 
   /// The thesis' values (Sec. 5.2): alpha = 0.015277, beta = 0.12466. As
-  /// thesis-notes item 15 shows they are what 5 % damping at 0.205 Hz and
+  /// docs/interpretations.md#rayleigh-coefficients shows they are what 5 % damping at 0.205 Hz and
   /// 0.597 Hz gives when the frequencies are used in Hz instead of rad/s;
   /// applied to a model in SI units (omega in rad/s) they give
   /// zeta(omega) = alpha/(2 omega) + beta omega/2, i.e. about 8.6 % at

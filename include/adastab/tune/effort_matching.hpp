@@ -1,5 +1,5 @@
 // adastab/tune/effort_matching.hpp -- effort-matched tuning of a comparator
-// (thesis Sec. 5.2, Table 5.6; thesis-notes item 17).
+// (thesis Sec. 5.2, Table 5.6; docs/interpretations.md#effort-matching).
 //
 // The thesis tunes the comparators' R (LQG, H-infinity) "such that the control
 // expenditure measured as ||u(t)||_2 is equivalent for each controller"
