@@ -84,8 +84,7 @@ endif()
 
 add_subdirectory(package)
 
-# No file outside docs/interpretations.md refers a reader to notes that are
-# not in the repository (tests/docs/check_self_contained.cmake).
+# No file refers a reader to notes that are not in the repository (tests/docs/check_self_contained.cmake).
 add_test(NAME docs.self_contained
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_self_contained.cmake)

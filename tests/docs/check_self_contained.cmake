@@ -1,8 +1,7 @@
-# ctest docs.self_contained: the repository stands on its own. No file outside
-# docs/interpretations.md may send a reader to the development workspace's
-# notes (the thesis errata file, the founding design brief, the shared
-# folder): what the project adopted from them is written in its own docs,
-# docs/interpretations.md above all. Run as
+# ctest docs.self_contained: the repository stands on its own. No file may
+# send a reader to the development workspace's notes (the thesis errata file,
+# the founding design brief, the shared folder): what the project adopted
+# from them is written in its own docs, docs/interpretations.md above all. Run as
 #   cmake -DSOURCE_DIR=<repo> -P tests/docs/check_self_contained.cmake
 # The patterns are assembled from pieces so that this file does not match them.
 cmake_minimum_required(VERSION 3.25)
@@ -18,7 +17,7 @@ string(CONCAT brief "DESIGN" "[.]md")
 string(CONCAT shared "[.][.]/" "shared")
 set(found 0)
 foreach(f IN LISTS files)
-  if(f STREQUAL "docs/interpretations.md" OR f MATCHES "[.](csv|png|pdf|svg|json)$")
+  if(f MATCHES "[.](csv|png|pdf|svg|json)$")
     continue()
   endif()
   foreach(p IN ITEMS "${errata}" "${brief}" "${shared}")
