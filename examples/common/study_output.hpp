@@ -1,8 +1,9 @@
 // examples/common/study_output.hpp -- what every study binary shares: checked
 // name lists for --scenario/--controller, the output folder, the side-by-side
 // table (measured next to the thesis' figure), and the --json summary
-//   {"plant": "...", "runs": [{"scenario": "...", "controller": "...", "metrics": {...}}]}
-// whose names scripts rely on (issue 6, item 5).
+//   {"plant": "...", "settings": {...},
+//    "runs": [{"scenario": "...", "controller": "...", "status": "...", "metrics": {...}}]}
+// whose names scripts rely on (every field: docs/output_format.md).
 #pragma once
 
 #include <algorithm>
