@@ -15,11 +15,14 @@ target_compile_features(adastab_test_support PUBLIC cxx_std_17)
 # The linalg solvers for long double and float, compiled once (two files, so
 # both cores share them) instead of in every test file that runs them: the test
 # files include support/linalg_scalars.hpp, which declares them extern.
-# test_care.cpp alone compiled for 269 s with its own copies, 26 s without.
+# test_care.cpp alone compiled for 269 s with its own copies, 37 s without.
+# Only adastab::core is linked: the H-infinity norm's bodies come from its
+# header, so the core-only tests (scripts/test's sanitizer stage) still build
+# no other library.
 add_library(adastab_test_linalg_scalars STATIC
   support/linalg_scalars_long_double.cpp support/linalg_scalars_float.cpp)
 target_include_directories(adastab_test_linalg_scalars PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(adastab_test_linalg_scalars PUBLIC adastab::core adastab::hinf)
+target_link_libraries(adastab_test_linalg_scalars PUBLIC adastab::core)
 
 file(GLOB ADASTAB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
 set(ADASTAB_TEST_COMPONENTS)
