@@ -53,6 +53,10 @@ int main(int argc, char** argv) {
                  "cached (alpha rounded down onto the library's precomputed grid, 1 - alpha within 10 % of the exact one, allocation-free) or exact (alpha = beta / rho, "
                  "DARE re-solved when alpha changes)")
       ->capture_default_str();
+  app.add_option("--ar-refine", s.ar_refine,
+                 "on (the identifier refines ill-conditioned windows, the default) or off (plain normal "
+                 "equations; a diagnostic)")
+      ->capture_default_str();
   app.add_option("--horizon", s.horizon, "horizon i_T of ar_lqr_finite in samples (thesis: ~5000 needed; >= 1)")
       ->capture_default_str();
   app.add_option("--max-growth", s.max_growth,

@@ -13,6 +13,20 @@ endif()
 
 set(_adastab_example_out ${CMAKE_CURRENT_BINARY_DIR}/ctest_out)
 
+# The diagnostics columns and fallback rates of a quick run's files
+# (tests/examples/check_diagnostics.py), after that run (a ctest fixture).
+find_program(ADASTAB_PYTHON3 NAMES python3)
+function(adastab_example_diagnostics_test study json folder prefix)
+  if(NOT ADASTAB_PYTHON3)
+    return()
+  endif()
+  set_tests_properties(example_${study}_quick PROPERTIES FIXTURES_SETUP ${study}_quick_files)
+  add_test(NAME example_${study}_diagnostics
+           COMMAND ${ADASTAB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/examples/check_diagnostics.py ${json} ${folder} ${prefix})
+  set_tests_properties(example_${study}_diagnostics PROPERTIES
+    TIMEOUT 120 LABELS example FIXTURES_REQUIRED ${study}_quick_files)
+endfunction()
+
 # Runs `cmd...`; passes only when the exit status equals `code`.
 function(adastab_example_exit_test name code)
   set(cmd)
@@ -25,12 +39,14 @@ endfunction()
 
 if(TARGET damaged_oscillators)
   add_test(NAME example_damaged_oscillators_quick
-           COMMAND damaged_oscillators --quick --out ${_adastab_example_out}/damaged_oscillators
+           COMMAND damaged_oscillators --quick --csv-stride 1 --out ${_adastab_example_out}/damaged_oscillators
                    --json ${_adastab_example_out}/damaged_oscillators.json)
   set_tests_properties(example_damaged_oscillators_quick PROPERTIES
     TIMEOUT 120 LABELS example
     PASS_REGULAR_EXPRESSION "post-damage cost cut by policy iteration vs lqr")
   set(_osc $<TARGET_FILE:damaged_oscillators>)
+  adastab_example_diagnostics_test(damaged_oscillators ${_adastab_example_out}/damaged_oscillators.json
+                                   ${_adastab_example_out}/damaged_oscillators oscillators_stiffness_loss_)
   adastab_example_exit_test(example_damaged_oscillators_bad_h 2 ${_osc} --h 0)
   adastab_example_exit_test(example_damaged_oscillators_bad_horizon 2 ${_osc} --Ts 30 --T-end -1)
   adastab_example_exit_test(example_damaged_oscillators_bad_controller 2 ${_osc} --controller lqr,nonsense)
@@ -44,6 +60,8 @@ if(TARGET beam_moving_load)
   set_tests_properties(example_beam_moving_load_quick PROPERTIES
     TIMEOUT 300 LABELS example
     PASS_REGULAR_EXPRESSION "Table 5.14")
+  adastab_example_diagnostics_test(beam_moving_load ${_adastab_example_out}/beam_moving_load.json
+                                   ${_adastab_example_out}/beam_moving_load beam_)
   set(_beam $<TARGET_FILE:beam_moving_load>)
   adastab_example_exit_test(example_beam_moving_load_bad_h 2 ${_beam} --h -0.1)
   adastab_example_exit_test(example_beam_moving_load_bad_horizon 2 ${_beam} --horizon -5)
@@ -61,6 +79,8 @@ if(TARGET building20)
   set_tests_properties(example_building20_quick PROPERTIES
     TIMEOUT 180 LABELS example
     PASS_REGULAR_EXPRESSION "lowest J_x\\(T\\) among ar_lqr_infinite, lqg, hinf: ar_lqr_infinite")
+  adastab_example_diagnostics_test(building20 ${_adastab_example_out}/building20.json
+                                   ${_adastab_example_out}/building20 building20_)
   set(_b20 $<TARGET_FILE:building20>)
   adastab_example_exit_test(example_building20_bad_h 2 ${_b20} --h 0)
   adastab_example_exit_test(example_building20_bad_S 2 ${_b20} --S 5)

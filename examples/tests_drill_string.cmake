@@ -59,6 +59,15 @@ set(_ds_file_args -DEXPECT_FILE=${_ds_dir}/quick.json
 adastab_drill_string_test(example_drill_string_quick 0 "Adaptive (ar_lqr_finite) vs LQG"
                           --quick --no-progress --out ${_ds_dir}/quick --json ${_ds_dir}/quick.json)
 set(_ds_file_args "")
+find_program(ADASTAB_PYTHON3 NAMES python3)
+if(ADASTAB_PYTHON3)
+  set_tests_properties(example_drill_string_quick PROPERTIES FIXTURES_SETUP drill_string_quick_files)
+  add_test(NAME example_drill_string_diagnostics
+           COMMAND ${ADASTAB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/examples/check_diagnostics.py
+                   ${_ds_dir}/quick.json ${_ds_dir}/quick drill_string_)
+  set_tests_properties(example_drill_string_diagnostics PROPERTIES
+    TIMEOUT 120 LABELS examples FIXTURES_REQUIRED drill_string_quick_files)
+endif()
 adastab_drill_string_test(example_drill_string_quick_sweep 0 "Spectral sweep"
                           --quick --scenario none --sweep --controller ar_lqr_finite,lqg --out ${_ds_dir}/sweep)
 adastab_drill_string_test(example_drill_string_help 0 "--sweep-points" --help)

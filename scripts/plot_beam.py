@@ -24,6 +24,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+import plot_diagnostics  # noqa: E402
+
 SCENARIOS = [("accelerating", "5_41"), ("constant_speed", "5_43"), ("decelerating_stop", "5_45"),
              ("stop_and_go", "5_47")]
 COST_STYLE = [("passive", "passive (u = 1)", "C3", "-"), ("lyapunov_switching", "adaptive", "C0", "-"),
@@ -92,6 +94,12 @@ def main():
         fig.savefig(p, dpi=120)
         plt.close(fig)
         written.append(p)
+        if "lyapunov_switching" in runs:
+            p = plot_diagnostics.figure(os.path.join(out, "fig_beam_%s_diagnostics.png" % scen),
+                                        "beam '%s': Lyapunov switching's identification and fallback" % scen,
+                                        ("w_mid", "w(L/2) [m]"), [("adaptive (LS)", "C0", runs["lyapunov_switching"])])
+            if p:
+                written.append(p)
     if not written:
         sys.exit("plot_beam: no beam_<scenario>_<controller>.csv in '%s' (run beam_moving_load first)" % a.dir)
     for p in written:

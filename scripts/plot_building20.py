@@ -8,6 +8,8 @@ building20_<scenario>_<controller>.csv):
   fig_building20_<scenario>_energy.png    Figs. 5.33-5.36: (a) J_x(t) = int x'Qx dt,
                                           (b) J_x(T) and ||u||_2^2 normalised to the
                                           adaptive controller (ar_lqr_infinite)
+  fig_building20_<scenario>_diagnostics.png  the AR controllers' deflection with their
+                                          AR order, rho(A_z), alpha and fallback law
 
 scenario = el_centro (Fig. 5.30 / 5.34), kobe (5.29 / 5.33), sine (5.31 / 5.35),
 polyharmonic (5.32 / 5.36), record (a user record). The thesis marks selected
@@ -27,6 +29,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+import plot_diagnostics  # noqa: E402
 
 CONTROLLERS = [
     ("ar_lqr_infinite", "adaptive (AR-LQR, infinite horizon)", "C0"),
@@ -134,6 +138,13 @@ def main():
         sys.exit("plot_building20: no building20_<scenario>_<controller>.csv in '%s' (run building20 first)" % folder)
     for sc, runs in by_scenario.items():
         plot_scenario(sc, runs, out)
+        adaptive = [(label, color, runs[n]) for n, label, color in CONTROLLERS
+                    if n in runs and n.startswith("ar_lqr")]
+        p = plot_diagnostics.figure(os.path.join(out, "fig_building20_%s_diagnostics.png" % sc),
+                                    "%s: the adaptive controllers' identification and fallback" % sc,
+                                    ("q10", "deflection of the 10th floor [m]"), adaptive)
+        if p:
+            print("wrote", p)
 
 
 if __name__ == "__main__":

@@ -28,6 +28,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+import plot_diagnostics  # noqa: E402
+
 MAIN = [("ar_lqr_finite", "adaptive (Alg. 3.3)", "-", "C0"), ("lqg", "LQG (Alg. 5.1)", "--", "C3")]
 EXTRA = [("ar_lqr_infinite", "AR-LQR infinite", "C2"), ("lqr", "LQR (full state)", "C4"),
          ("constant_voltage", "u = u_d", "0.5")]
@@ -148,6 +150,14 @@ def main():
                       ("eps_phi3", "eps_phi3 [rad]", "(b) error of the angle of the fourth body")],
                      "Fig. 5.11 counterpart: friction switched at t = 1 s", extras))
     made += sweep(a.folder, out)
+    for scenario in ("single_friction", "switched_friction", "two_frictions"):
+        runs = load(a.folder, scenario, True)
+        adaptive = [(label, c, runs[n]) for n, label, c in
+                    (("ar_lqr_finite", "adaptive (Alg. 3.3)", "C0"), ("ar_lqr_infinite", "AR-LQR infinite", "C2"))
+                    if n in runs]
+        made.append(plot_diagnostics.figure(os.path.join(out, "fig_drill_string_%s_diagnostics.png" % scenario),
+                                            "%s: the adaptive controllers' identification and fallback" % scenario,
+                                            ("eps_w3", "eps_w3 [rad/s] (bit speed error)"), adaptive))
     made = [m for m in made if m]
     for m in made:
         print("plot_drill_string: wrote", m)

@@ -20,6 +20,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+import plot_diagnostics  # noqa: E402
+
 CONTROLLERS = [("policy_iteration", "adaptive (policy iteration)", "C0"), ("lqr", "LQR (k3 = 30)", "C3")]
 
 
@@ -124,6 +126,13 @@ def main():
     fig.savefig(p, dpi=120)
     plt.close(fig)
     written.append(p)
+    if "policy_iteration" in runs:
+        d, label, color = runs["policy_iteration"]
+        p = plot_diagnostics.figure(os.path.join(out, "fig_oscillators_diagnostics.png"),
+                                    "damaged oscillators: policy iteration's closed loop and fallback",
+                                    ("q1", "q1 [m]"), [(label, color, d)])
+        if p:
+            written.append(p)
     for p in written:
         print(p)
 

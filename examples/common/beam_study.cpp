@@ -341,6 +341,7 @@ Run to_run(const std::vector<RunResult>& runs, const RunResult& r) {
   out.scenario = r.scenario;
   out.controller = r.controller;
   out.status = r.status;
+  out.fallback_rates = fallback_rates(r.sim.diagnostics.fallback_shares());
   auto& m = out.metrics;
   m["J"] = r.J;
   m["J_normalised"] = normalised(runs, r);
@@ -368,7 +369,9 @@ void write_csv(const std::string& path, const Scenario& sc, const RunResult& r, 
   f << "t,s,v";
   for (const auto& nm : detail::state_names(n)) f << ',' << nm;
   for (Eigen::Index j = 1; j <= m; ++j) f << ",u" << j;
-  f << ",J,w_mid,w_load\n" << std::setprecision(10);
+  f << ",J,w_mid,w_load";
+  write_diagnostics_header(f, r.sim.diagnostics);
+  f << "\n" << std::setprecision(10);
   const double L = sc.beam.parameters().L;
   for (Eigen::Index k = 0; k < rec.size(); ++k) {
     if (k % stride != 0 && k + 1 != rec.size()) continue;
@@ -377,7 +380,9 @@ void write_csv(const std::string& path, const Scenario& sc, const RunResult& r, 
     for (Eigen::Index i = 0; i < 2 * n; ++i) f << ',' << x(i);
     for (Eigen::Index j = 0; j < m; ++j) f << ',' << rec.inputs()(k, j);
     const double sp = std::min(r.load_position(k), L);
-    f << ',' << rec.state_cost()(k) << ',' << sc.beam.deflection(x, L / 2) << ',' << sc.beam.deflection(x, sp) << '\n';
+    f << ',' << rec.state_cost()(k) << ',' << sc.beam.deflection(x, L / 2) << ',' << sc.beam.deflection(x, sp);
+    write_diagnostics_row(f, r.sim.diagnostics, k);
+    f << '\n';
   }
   if (!f) throw UsageError("writing '" + path + "' failed");
 }

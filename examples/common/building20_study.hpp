@@ -118,6 +118,12 @@ struct Settings {
   /// allocation-free, the library default) or "exact" (alpha = beta / rho,
   /// the 60-state DARE re-solved whenever alpha changes).
   std::string alpha_policy = "cached";
+  /// "on": the identifier refines ill-conditioned least-squares windows
+  /// against the window (corrected semi-normal equations, the library's
+  /// default); "off": plain normal equations, the identifier before that
+  /// refinement existed -- a diagnostic (docs/reproduction_building20.md,
+  /// "Polyharmonic").
+  std::string ar_refine = "on";
   int horizon = 5000;       ///< i_T of ar_lqr_finite (thesis: ~5000 needed)
   /// ar_lqr_finite: plain LQR (3.29) while the identified model would grow by
   /// more than this over the horizon, rho(A_z)^(i_T - 1) (0: no limit, the
@@ -203,6 +209,11 @@ struct Simulation {
   double wall_s = 0;     ///< the loop's wall time
   double design_s = 0;   ///< controller construction
   double peak_force_N = 0;
+  /// AR controllers: RMS of the one-step prediction error of the identified
+  /// model (the model after the update at t_k predicting the ground
+  /// acceleration the controller receives at t_{k+1}) over the samples with a
+  /// model, relative to the RMS of those samples; NaN otherwise.
+  double prediction_error_relative = std::numeric_limits<double>::quiet_NaN();
   std::string status = "ok";
 };
 

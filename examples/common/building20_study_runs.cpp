@@ -28,10 +28,40 @@ Simulation simulate_on(adastab::simulate::Plant<double>& plant, Controller& c, c
   plant.set_state(Vec::Zero(plant.state_size()));
   adastab::simulate::SampledDataLoop<double> loop(plant, c, o);
   loop.set_disturbance(xg.as_disturbance());
+  // The identified AR coefficients after every update (one channel: the
+  // ground acceleration), for the one-step prediction error below.
+  const Eigen::Index rows = loop.steps() + 1, cap = c.diagnostics().ar_coefficients.size();
+  const bool ar = c.disturbance_size() == 1 && cap > 0;
+  Mat theta = Mat::Zero(ar ? rows : 0, cap);
+  Eigen::VectorXi order = Eigen::VectorXi::Zero(ar ? rows : 0);
+  if (ar) {
+    loop.set_observer([&c, &theta, &order, rows](Eigen::Index k, double, const Vec&, const Vec&) {
+      if (k >= rows) return;
+      const auto& d = c.diagnostics();
+      order(k) = d.ar_order;
+      if (d.ar_order > 0) theta.row(k).head(d.ar_order) = d.ar_coefficients.head(d.ar_order).transpose();
+    });
+  }
   Simulation r;
   const auto t0 = std::chrono::steady_clock::now();
   r.sim = loop.run();
   r.wall_s = detail::seconds_since(t0);
+  if (ar) {
+    // e_{k+1} = d_{k+1} - sum_i theta_i(k) d_{k+1-i}: the model after the
+    // update at t_k against the next sample the controller receives.
+    const auto dm = r.sim.record.measured_disturbances();
+    double se = 0, sd = 0;
+    for (Eigen::Index k = 0; k + 1 < dm.rows() && k < rows; ++k) {
+      const Eigen::Index n = order(k);
+      if (n <= 0 || k + 1 < n) continue;
+      double pred = 0;
+      for (Eigen::Index i = 0; i < n; ++i) pred += theta(k, i) * dm(k - i, 0);
+      const double e = dm(k + 1, 0) - pred;
+      se += e * e;
+      sd += dm(k + 1, 0) * dm(k + 1, 0);
+    }
+    if (sd > 0) r.prediction_error_relative = std::sqrt(se / sd);
+  }
   if (!r.sim.completed()) r.status = std::string(adastab::simulate::to_string(r.sim.status)) + ": " + r.sim.message;
   if (r.sim.record.size() >= 2) {
     try {
@@ -65,6 +95,23 @@ void fill_metrics(RunResult& r, double steps) {
   m["plant_step_mean_us"] = steps > 0 ? std::max(0.0, r.run.wall_s - upd) / steps * 1e6 : detail::nan();
   m["wall_time_s"] = r.wall_time_s;
   m["t_end_s"] = r.run.sim.stop_time;
+  m["ar_prediction_error_relative"] = r.run.prediction_error_relative;
+  {
+    // The identified order and shift over the run (AR controllers; NaN otherwise).
+    const auto& d = r.run.sim.diagnostics;
+    double n_sum = 0, a_min = detail::nan(), rho_max = detail::nan();
+    long cnt = 0;
+    for (Eigen::Index k = 0; k < d.size(); ++k) {
+      if (d.ar_order()(k) <= 0) continue;
+      ++cnt;
+      n_sum += d.ar_order()(k);
+      a_min = std::isnan(a_min) ? d.alpha()(k) : std::min(a_min, d.alpha()(k));
+      rho_max = std::isnan(rho_max) ? d.disturbance_model_radius()(k) : std::max(rho_max, d.disturbance_model_radius()(k));
+    }
+    m["ar_order_mean"] = cnt ? n_sum / double(cnt) : detail::nan();
+    m["alpha_min"] = a_min;
+    m["rho_z_max"] = rho_max;
+  }
   if (r.match) {
     m["rho"] = r.match->rho;
     m["rho_thesis"] = r.match->rho_thesis;
@@ -239,6 +286,7 @@ Run to_run(const RunResult& r) {
   out.controller = r.controller;
   out.metrics = r.metrics;
   out.status = r.status;
+  out.fallback_rates = fallback_rates(r.run.sim.diagnostics.fallback_shares());
   return out;
 }
 

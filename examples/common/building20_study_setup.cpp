@@ -47,6 +47,8 @@ void Settings::validate() const {
                      std::to_string(S_min) + ")");
   if (S_min > S) throw UsageError("--S-min (" + std::to_string(S_min) + ") must be <= --S (" + std::to_string(S) + ")");
   if (!(std::isfinite(beta) && beta > 0 && beta < 1)) throw UsageError("--alpha (beta) must be in (0, 1) (got " + fmt(beta) + ")");
+  if (ar_refine != "on" && ar_refine != "off")
+    throw UsageError("--ar-refine must be on or off (got '" + ar_refine + "')");
   if (alpha_policy != "cached" && alpha_policy != "exact")
     throw UsageError("--alpha-policy must be cached or exact (got '" + alpha_policy + "')");
   if (horizon < 1) throw UsageError("--horizon must be >= 1 (got " + std::to_string(horizon) + ")");
@@ -78,13 +80,14 @@ adastab::identify::SlidingArOptions<double> Settings::identifier() const {
   o.capacity = S;
   o.min_samples = S_min;
   o.n_max = n_max;
+  if (ar_refine == "off") o.refine_threshold = std::numeric_limits<double>::infinity();
   return o;
 }
 
 nlohmann::json Settings::to_json() const {
   return {{"h", h},         {"S", S},
           {"S_min", S_min}, {"n_max", n_max},
-          {"beta", beta},   {"alpha_policy", alpha_policy}, {"i_T", horizon}, {"max_growth", max_growth},
+          {"beta", beta},   {"alpha_policy", alpha_policy}, {"ar_refine", ar_refine}, {"i_T", horizon}, {"max_growth", max_growth},
           {"R", r},         {"sm", sm},
           {"duration", duration}, {"record", record},
           {"noise", noise}, {"ground_noise", ground_noise},

@@ -301,13 +301,18 @@ void compute_metrics(RunResult& r, const Settings& s) {
   m["fallback_updates"] = rec.size() ? rec.fallback().sum() : 0.0;
   m["saturated_updates"] = r.saturated.size() ? r.saturated.sum() : 0.0;
   // rho(A_z) of the identified disturbance model (AR controllers only).
-  const bool ar = r.ar_order.size() && r.ar_order.maxCoeff() > 0;
-  m["max_rho_Az"] = ar ? r.rho_Az.maxCoeff() : nan();
+  const auto& diag = r.sim.diagnostics;
+  const auto order = diag.ar_order();
+  const auto rho = diag.disturbance_model_radius();
+  double max_rho = nan();
+  for (Eigen::Index k = 0; k < diag.size(); ++k)
+    if (order(k) > 0) max_rho = std::isnan(max_rho) ? rho(k) : std::max(max_rho, rho(k));
+  m["max_rho_Az"] = max_rho;
   // First instant with a clearly unstable identified model (rho(A_z) > 1.1):
   // the finite-horizon gain sums A_z^j over i_T steps (Eq. (3.28)).
   m["t_unstable_model_s"] = nan();
-  for (Eigen::Index k = 0; ar && k < r.rho_Az.size(); ++k)
-    if (r.rho_Az(k) > 1.1) {
+  for (Eigen::Index k = 0; k < diag.size() && k < t.size(); ++k)
+    if (order(k) > 0 && rho(k) > 1.1) {
       m["t_unstable_model_s"] = t(k);
       break;
     }
@@ -356,23 +361,18 @@ RunResult run(const std::string& scenario, const std::string& controller, const 
   }
   if (!w->event_times.empty()) r.switch_time = w->event_times.front();
   const Eigen::Index rows = loop.steps() + 1;
-  r.ar_order = Vec::Zero(rows), r.rho_Az = Vec::Zero(rows), r.saturated = Vec::Zero(rows);
+  r.saturated = Vec::Zero(rows);
   Controller* cp = c.get();
   RunResult* rp = &r;
   loop.set_observer([cp, rp, rows](Eigen::Index k, double, const Vec&, const Vec&) {
     if (k >= rows) return;
-    const auto& d = cp->diagnostics();
-    rp->ar_order(k) = d.ar_order;
-    rp->rho_Az(k) = d.ar_order > 0 ? d.disturbance_model_radius : 0.0;
-    rp->saturated(k) = d.saturated ? 1.0 : 0.0;
+    rp->saturated(k) = cp->diagnostics().saturated ? 1.0 : 0.0;
   });
   r.sim = loop.run();
   {
     const Eigen::Index n = r.sim.record.size();
-    if (n >= 2) {
-      r.ar_order(n - 1) = r.ar_order(n - 2), r.rho_Az(n - 1) = r.rho_Az(n - 2), r.saturated(n - 1) = r.saturated(n - 2);
-    }
-    r.ar_order.conservativeResize(n), r.rho_Az.conservativeResize(n), r.saturated.conservativeResize(n);
+    if (n >= 2) r.saturated(n - 1) = r.saturated(n - 2);
+    r.saturated.conservativeResize(n);
   }
   if (!r.sim.completed())
     r.status = std::string(adastab::simulate::to_string(r.sim.status)) + ": " + r.sim.message;
@@ -398,6 +398,7 @@ Run to_run(const RunResult& r) {
   out.controller = r.controller;
   out.metrics = r.metrics;
   out.status = r.status;
+  out.fallback_rates = fallback_rates(r.sim.diagnostics.fallback_shares());
   return out;
 }
 
@@ -410,7 +411,9 @@ void write_csv(const std::string& path, const RunResult& r, int stride) {
   f << ",u_eps,u";
   for (const auto& n : r.disturbance_names) f << ",T_eps_" << n;
   for (const auto& n : r.disturbance_names) f << ",noise_" << n;
-  f << ",J_x,E_u,fallback,ar_order,rho_Az,saturated\n";
+  f << ",J_x,E_u,fallback,saturated";
+  write_diagnostics_header(f, r.sim.diagnostics);
+  f << "\n";
   f << std::setprecision(10);
   const auto t = rec.time();
   const auto X = rec.states();
@@ -424,9 +427,9 @@ void write_csv(const std::string& path, const RunResult& r, int stride) {
     for (Eigen::Index j = 0; j < r.z.cols(); ++j) f << "," << r.z(k, j);
     for (Eigen::Index j = 0; j < W.cols(); ++j) f << "," << W(k, j);
     f << "," << rec.state_cost()(k) << "," << rec.input_cost()(k) << "," << rec.fallback()(k);
-    const bool d = k < r.ar_order.size();
-    f << "," << (d ? r.ar_order(k) : 0.0) << "," << (d ? r.rho_Az(k) : 0.0) << "," << (d ? r.saturated(k) : 0.0)
-      << "\n";
+    f << "," << (k < r.saturated.size() ? r.saturated(k) : 0.0);
+    write_diagnostics_row(f, r.sim.diagnostics, k);
+    f << "\n";
   }
   if (!f) throw UsageError("writing '" + path + "' failed");
 }

@@ -162,10 +162,10 @@ struct RunResult {
   std::vector<std::string> disturbance_names;
   adastab::simulate::SimulationResult<double> sim;
   Mat z;                               ///< measured friction disturbance z(t_k) per row (Eq. (5.19))
-  /// Controller diagnostics after the update at each recorded instant (the
-  /// last row repeats the last update): identified AR order (0: none),
-  /// rho(A_z) of the identified model, 1 when the saturation clipped u.
-  Vec ar_order, rho_Az, saturated;
+  /// 1 when the controller's saturation clipped u at the recorded instant
+  /// (the last row repeats the last update). The identification diagnostics
+  /// are in sim.diagnostics.
+  Vec saturated;
   std::map<std::string, double> metrics;
   std::string status = "ok";           ///< "ok" or why the run stopped early
   double wall_time_s = 0;
@@ -189,8 +189,9 @@ Run to_run(const RunResult& r);
 
 /// CSV of one run: t, the nine error states, u_eps, u (absolute voltage), the
 /// measured friction disturbance per channel (T_eps_<name>, Eq. (5.19)), the
-/// friction noise per channel, J_x(t), E_u(t), fallback, and the controller's
-/// ar_order, rho_Az (rho(A_z) of the identified model) and saturated flags.
+/// friction noise per channel, J_x(t), E_u(t), fallback, saturated, and the
+/// adaptive diagnostics columns (write_diagnostics_header: ar_order,
+/// ar_order_1, rho_z, rho_cl, alpha, fallback_reason).
 /// @throws UsageError when the file cannot be written.
 void write_csv(const std::string& path, const RunResult& r, int stride);
 

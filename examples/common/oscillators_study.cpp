@@ -220,6 +220,7 @@ Run to_run(const RunResult& r) {
   out.scenario = r.scenario;
   out.controller = r.controller;
   out.status = r.status;
+  out.fallback_rates = fallback_rates(r.sim.diagnostics.fallback_shares());
   auto& m = out.metrics;
   m["J_before"] = r.J_before;
   m["J_after"] = r.J_after;
@@ -249,7 +250,9 @@ void write_csv(const std::string& path, const RunResult& r, int stride) {
   std::ofstream f(path);
   if (!f) throw UsageError("cannot write '" + path + "'");
   const auto& rec = r.sim.record;
-  f << "t,q1,q2,v1,v2,u,k3,J,J_x,E_u,K1,K2,K3,K4,fallback\n";
+  f << "t,q1,q2,v1,v2,u,k3,J,J_x,E_u,K1,K2,K3,K4,fallback";
+  write_diagnostics_header(f, r.sim.diagnostics);
+  f << '\n';
   f << std::setprecision(10);
   for (Eigen::Index k = 0; k < rec.size(); ++k) {
     if (k % stride != 0 && k + 1 != rec.size()) continue;
@@ -258,7 +261,9 @@ void write_csv(const std::string& path, const RunResult& r, int stride) {
     for (int i = 0; i < 4; ++i) f << ',' << rec.states()(k, i);
     f << ',' << rec.inputs()(k, 0) << ',' << r.stiffness(k) << ',' << Jx + Eu << ',' << Jx << ',' << Eu;
     for (int i = 0; i < 4; ++i) f << ',' << r.gain_history(k, i);
-    f << ',' << rec.fallback()(k) << '\n';
+    f << ',' << rec.fallback()(k);
+    write_diagnostics_row(f, r.sim.diagnostics, k);
+    f << '\n';
   }
   if (!f) throw UsageError("writing '" + path + "' failed");
 }

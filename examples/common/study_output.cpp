@@ -47,7 +47,9 @@ void write_json_summary(const std::string& path, const std::string& plant, const
   for (const auto& r : runs) {
     nlohmann::json m = nlohmann::json::object();
     for (const auto& [k, v] : r.metrics) m[k] = std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-    j["runs"].push_back({{"scenario", r.scenario}, {"controller", r.controller}, {"status", r.status}, {"metrics", m}});
+    nlohmann::json run = {{"scenario", r.scenario}, {"controller", r.controller}, {"status", r.status}, {"metrics", m}};
+    if (!r.fallback_rates.empty()) run["fallback_rates"] = r.fallback_rates;
+    j["runs"].push_back(std::move(run));
   }
   const std::string tmp = path + ".tmp";
   {
@@ -101,6 +103,31 @@ std::string fmt(const std::optional<double>& v, int digits) { return v ? fmt(*v,
 std::string ratio(double measured, const std::optional<double>& thesis) {
   if (!thesis || !std::isfinite(measured) || *thesis == 0) return "-";
   return fmt(measured / *thesis, 3);
+}
+
+std::map<std::string, double> fallback_rates(const adastab::simulate::FallbackShares& s) {
+  std::map<std::string, double> out;
+  if (s.updates <= 0) return out;
+  out["any"] = s.fallback_share();
+  for (int c = 0; c < adastab::fallback_reason_count; ++c) {
+    const auto r = static_cast<adastab::FallbackReason>(c);
+    out[adastab::to_key(r)] = s.share(r);
+  }
+  return out;
+}
+
+void write_diagnostics_header(std::ostream& os, const adastab::simulate::DiagnosticsRecord<double>& d) {
+  for (const auto& n : d.column_names()) os << ',' << n;
+}
+
+void write_diagnostics_row(std::ostream& os, const adastab::simulate::DiagnosticsRecord<double>& d, Eigen::Index k) {
+  if (k < d.size()) {
+    for (Eigen::Index j = 0; j < d.columns(); ++j) os << ',' << d.table()(k, j);
+    return;
+  }
+  // No row: order 0 on every channel, no model, no shift, nominal law.
+  for (Eigen::Index j = 0; j < d.channels() + 3; ++j) os << ",0";
+  os << ",1,0";
 }
 
 }  // namespace adastab_examples

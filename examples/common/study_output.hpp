@@ -2,7 +2,8 @@
 // name lists for --scenario/--controller, the output folder, the side-by-side
 // table (measured next to the thesis' figure), and the --json summary
 //   {"plant": "...", "settings": {...},
-//    "runs": [{"scenario": "...", "controller": "...", "status": "...", "metrics": {...}}]}
+//    "runs": [{"scenario": "...", "controller": "...", "status": "...", "metrics": {...},
+//              "fallback_rates": {"any": ..., "none": ..., "identification_not_ready": ..., ...}}]}
 // whose names scripts rely on (every field: docs/output_format.md).
 #pragma once
 
@@ -21,6 +22,8 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+
+#include "adastab/simulate/diagnostics_record.hpp"
 
 namespace adastab_examples {
 
@@ -45,7 +48,22 @@ struct Run {
   std::string controller;
   std::map<std::string, double> metrics;  ///< NaN entries are written as null
   std::string status = "ok";              ///< "ok", or why the run stopped early
+  /// Shares of the controller's updates under each law: "any" (a fallback
+  /// law, whatever the reason) and one entry per FallbackReason key
+  /// (adastab::to_key; "none" is the nominal law, the keys sum to 1).
+  /// Empty: no "fallback_rates" field (a run without controller updates).
+  std::map<std::string, double> fallback_rates;
 };
+
+/// The "fallback_rates" of a run from its simulation's diagnostics record.
+std::map<std::string, double> fallback_rates(const adastab::simulate::FallbackShares& s);
+
+/// The diagnostics columns every study CSV ends with (docs/output_format.md,
+/// "Adaptive diagnostics columns"): ",ar_order,ar_order_1..,rho_z,rho_cl,
+/// alpha,fallback_reason" and the values of row k. Rows beyond the record
+/// (a run stopped before its first row) write the values of no model.
+void write_diagnostics_header(std::ostream& os, const adastab::simulate::DiagnosticsRecord<double>& d);
+void write_diagnostics_row(std::ostream& os, const adastab::simulate::DiagnosticsRecord<double>& d, Eigen::Index k);
 
 /// Writes the --json summary atomically (temporary file, then rename), so a
 /// failed run never leaves a half-written file.

@@ -20,6 +20,22 @@ const char* to_string(FallbackReason r) noexcept {
   return "unknown";
 }
 
+const char* to_key(FallbackReason r) noexcept {
+  switch (r) {
+    case FallbackReason::None: return "none";
+    case FallbackReason::IdentificationNotReady: return "identification_not_ready";
+    case FallbackReason::NoDisturbanceModel: return "no_disturbance_model";
+    case FallbackReason::SolverFailed: return "solver_failed";
+    case FallbackReason::NonFiniteInput: return "non_finite_input";
+    case FallbackReason::NonFiniteDisturbance: return "non_finite_disturbance";
+    case FallbackReason::NonFiniteControl: return "non_finite_control";
+    case FallbackReason::ExcitationTooLow: return "excitation_too_low";
+    case FallbackReason::AssumptionViolated: return "assumption_violated";
+    case FallbackReason::DestabilisingGain: return "destabilising_gain";
+  }
+  return "unknown";
+}
+
 template class AdaptiveController<double>;
 
 }  // namespace adastab

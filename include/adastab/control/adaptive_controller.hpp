@@ -61,8 +61,19 @@ enum class FallbackReason {
   DestabilisingGain,
 };
 
+/// Number of FallbackReason values; their integer codes are 0 .. count - 1 in
+/// the order declared above (None = 0), stable across releases: the
+/// simulation's diagnostics record and the study files write the code.
+constexpr int fallback_reason_count = 10;
+static_assert(static_cast<int>(FallbackReason::DestabilisingGain) + 1 == fallback_reason_count,
+              "a new FallbackReason goes last and raises fallback_reason_count");
+
 /// Human-readable name of a FallbackReason (static storage, no allocation).
 const char* to_string(FallbackReason r) noexcept;
+/// Identifier of a FallbackReason for file keys ("none",
+/// "identification_not_ready", ..., "destabilising_gain"): snake_case of the
+/// enumerator, stable across releases (static storage, no allocation).
+const char* to_key(FallbackReason r) noexcept;
 
 namespace detail {
 // True for a vector or matrix object passed as an rvalue (a temporary): a view
@@ -144,6 +155,10 @@ struct ControllerDiagnostics {
 
   long long updates = 0;             ///< update() calls since construction / reset()
   int ar_order = 0;                  ///< total identified disturbance-model order (0: none)
+  /// AR controllers: the order FPE selected for each disturbance channel
+  /// (size disturbance_size(), sum = ar_order); valid while ar_order > 0
+  /// (stale entries otherwise). Empty for controllers that identify nothing.
+  Eigen::Matrix<int, Eigen::Dynamic, 1> channel_orders;
   Vector ar_coefficients;            ///< capacity n_max per channel; head(ar_order) valid
   /// Discrete AR controllers: rho(A_z) of the identified disturbance model
   /// (Eq. (3.37)), the quantity that drives the alpha shift; 0 without a model.

@@ -39,6 +39,7 @@ void ArLqrFinite<Scalar>::compute_control(const Input& in, Eigen::Ref<Vector> u)
     for (Eigen::Index j = 0; j < ident_.channels(); ++j) {
       const auto& mdl = ident_.channel(j).model();
       d.ar_coefficients.segment(off, mdl.order()) = mdl.theta();
+      d.channel_orders(j) = static_cast<int>(mdl.order());
       off += mdl.order();
     }
     d.disturbance_model_radius = ident_.spectral_radius();
@@ -162,6 +163,7 @@ void ArLqrFinite<Scalar>::init(const Matrix& Q, const Matrix& R) {
   last_orders_.assign(static_cast<std::size_t>(nd), 0);
   auto& d = this->mutable_diagnostics();
   d.ar_coefficients = Vector::Zero(nz_max);
+  d.channel_orders = Eigen::Matrix<int, Eigen::Dynamic, 1>::Zero(nd);
   d.disturbance_gain = Matrix::Zero(m, nz_max);
   d.state_gain = Kx0_;
   d.alpha = Scalar(1);

@@ -377,6 +377,7 @@ void ArLqrInfinite<Scalar>::init(const Matrix& Q, const Matrix& R) {
 
   auto& d = this->mutable_diagnostics();
   d.ar_coefficients = Vector::Zero(nz_max);
+  d.channel_orders = Eigen::Matrix<int, Eigen::Dynamic, 1>::Zero(nd);
   d.disturbance_gain = Matrix::Zero(m, nz_max);
   d.state_gain = entries_[0].Kx;
   d.alpha = Scalar(1);
@@ -486,6 +487,7 @@ void ArLqrInfinite<Scalar>::fill_model_diagnostics(typename Base::Diagnostics& d
   for (Eigen::Index j = 0; j < ident_.channels(); ++j) {
     const auto& mdl = ident_.channel(j).model();
     d.ar_coefficients.segment(off, mdl.order()) = mdl.theta();
+    d.channel_orders(j) = static_cast<int>(mdl.order());
     off += mdl.order();
   }
 }

@@ -37,6 +37,7 @@ EstimatedStateFeedback<Scalar>::EstimatedStateFeedback(std::unique_ptr<Inner> in
   const auto& di = inner_->diagnostics();
   auto& d = this->mutable_diagnostics();
   d.ar_coefficients = di.ar_coefficients;
+  d.channel_orders = di.channel_orders;
   d.state_gain = di.state_gain;
   d.disturbance_gain = di.disturbance_gain;
   copy_inner_diagnostics();
@@ -99,6 +100,7 @@ void EstimatedStateFeedback<Scalar>::copy_inner_diagnostics() {
   auto& d = this->mutable_diagnostics();
   d.ar_order = di.ar_order;
   d.ar_coefficients = di.ar_coefficients;
+  d.channel_orders = di.channel_orders;
   d.disturbance_model_radius = di.disturbance_model_radius;
   d.closed_loop_radius = di.closed_loop_radius;
   d.disturbance_model_modulus = di.disturbance_model_modulus;

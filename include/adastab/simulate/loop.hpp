@@ -28,7 +28,8 @@
 //     Diverged, the row is kept);
 //  5. the controller is updated; its control is saturated to [u_min, u_max]
 //     (the actuator; the controller's own saturation applies before) and held
-//     on [t_k, t_{k+1});
+//     on [t_k, t_{k+1}); its diagnostics after the update are recorded in
+//     the row of t_k of SimulationResult::diagnostics;
 //  6. the plant advances to t_{k+1} with z first-order held between z(t_k)
 //     and z(t_{k+1}) (or held at z(t_k): DisturbanceHold::ZeroOrder). An
 //     event strictly inside the interval splits the step: the plant advances
@@ -80,6 +81,7 @@
 #include "adastab/core/error.hpp"
 #include "adastab/simulate/plant.hpp"
 #include "adastab/simulate/progress.hpp"
+#include "adastab/simulate/diagnostics_record.hpp"
 #include "adastab/simulate/recorder.hpp"
 
 namespace adastab {
@@ -162,6 +164,10 @@ struct SimulationResult {
   std::string message;                     ///< empty when Completed
   Scalar stop_time = Scalar(0);            ///< time of the last recorded row
   Recorder<Scalar> record;                 ///< rows at the sampling instants
+  /// The controller's diagnostics at the same rows (identified orders,
+  /// rho(A_z), alpha, fallback reason) and the shares of its updates under
+  /// each law (simulate/diagnostics_record.hpp).
+  DiagnosticsRecord<Scalar> diagnostics;
   std::vector<EventRecord<Scalar>> events; ///< applied events, in order
   long long controller_updates = 0;
   double update_time_mean_us = 0;          ///< controller update() wall time

@@ -81,6 +81,7 @@ SimulationResult<Scalar> SampledDataLoop<Scalar>::run() {
   setup();
   SimulationResult<Scalar> res;
   res.record.configure(n_, m_, nz_, ny_, nd_, steps_ + 1);
+  res.diagnostics.configure(controller_.diagnostics().channel_orders.size(), steps_ + 1);
   res.events.reserve(events_.size());
   ProgressReporter progress(opt_.progress_label, steps_, opt_.show_progress);
 
@@ -127,6 +128,7 @@ SimulationResult<Scalar> SampledDataLoop<Scalar>::run() {
     const Packet& given = (opt_.sensor_delay && k > 0) ? packets_[1 - cur] : pk;
     // 4. record and divergence check
     res.record.append(tk, x, u_prev_, z_k_, y_, given.d, Jx, Eu, false);
+    res.diagnostics.append(controller_.diagnostics());
     res.stop_time = tk;
     const Scalar xmax = x.size() ? x.cwiseAbs().maxCoeff() : Scalar(0);
     if (xmax > opt_.divergence_threshold) {
@@ -147,6 +149,7 @@ SimulationResult<Scalar> SampledDataLoop<Scalar>::run() {
     saturate(u_);
     res.record.set_last_control(u_);
     res.record.set_last_fallback(controller_.diagnostics().fallback_active);
+    res.diagnostics.set_last(controller_.diagnostics());
     const double dt = controller_.diagnostics().last_update_seconds;
     time_sum += dt;
     time_max = std::max(time_max, dt);
