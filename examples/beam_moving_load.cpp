@@ -83,7 +83,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--ol-max-seconds", s.ol_max_seconds, "open-loop optimum: time cap per start [s] (0: none)")
       ->capture_default_str();
-  app.add_option("--ol-multistart", s.ol_multistart, "open-loop optimum: extra random starts")->capture_default_str();
+  app.add_option("--ol-multistart", s.ol_multistart,
+                 "open-loop optimum: extra random starts after the cheapest candidate's")
+      ->capture_default_str();
+  app.add_option("--ol-starts", s.ol_starts,
+                 "open-loop optimum: all (LBFGS from every candidate: centre, passive, each run's averaged "
+                 "control; the best is the yardstick) or cheapest (from the lowest-J candidate only)")
+      ->capture_default_str();
   app.add_option("--clipped-r", s.clipped_r, "clipped LQR: force weight R = r I [1/N^2]")->capture_default_str();
   app.add_option("--rtol", s.rtol, "CVODE relative tolerance")->capture_default_str();
   app.add_option("--atol", s.atol, "CVODE absolute tolerance")->capture_default_str();

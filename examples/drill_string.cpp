@@ -20,6 +20,7 @@
 #include <exception>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "common/drill_string_study.hpp"
 #include "common/study_main.hpp"
@@ -29,6 +30,8 @@ int main(int argc, char** argv) {
   using namespace adastab_examples::drill;
   Settings s;
   std::string scenario = "all", controllers = "all", out_dir = "out/drill_string", json_path, limits = "absolute";
+  std::string sweep_parameter;
+  std::vector<double> sweep_values;
   bool quick = false, sweep = false, no_progress = false;
 
   CLI::App app{"Drill string (thesis Sec. 5.1): finite-horizon AR-LQR vs LQG under stick-slip friction."};
@@ -88,6 +91,18 @@ int main(int argc, char** argv) {
   app.add_option("--sweep-settle", s.sweep_settle_min,
                  "sweep: settling time before the amplitude fit, at least (and >= 3 periods) [s]")
       ->capture_default_str();
+  app.add_option("--c-v2", s.c_v2,
+                 "switched_friction: Stribeck steepness c_v of the second friction stage [s/rad] (Table 5.3: 0.05)");
+  app.add_option("--T-B2", s.T_B2,
+                 "switched_friction: static friction T_B of the second stage [N m] (Table 5.3: 310.5518)");
+  app.add_option("--switch-time", s.switch_time, "switched_friction: time of the friction switch [s] (thesis 1)");
+  app.add_option("--lqg-V", s.lqg_V, "LQG: V = lqg_V I_9 of Eq. (5.29)")->capture_default_str();
+  app.add_option("--lqg-W", s.lqg_W, "LQG: W of Eq. (5.29)")->capture_default_str();
+  app.add_option("--sweep-parameter", sweep_parameter,
+                 "run switched_friction once per --sweep-values value of one printed datum: c_v2, T_B2, "
+                 "switch_time, lqg_V or lqg_W (the selected controllers); writes "
+                 "drill_string_parameter_sweep.csv");
+  app.add_option("--sweep-values", sweep_values, "values of --sweep-parameter (comma list)")->delimiter(',');
   app.add_flag("--no-progress", no_progress, "no progress line on stderr (it is shown only on a terminal anyway)");
 
   if (const int status = parse_study_options(app, argc, argv, "drill_string"); status >= 0) return status;
@@ -105,7 +120,14 @@ int main(int argc, char** argv) {
     const std::vector<std::string> scenarios =
         scenario == "none" ? std::vector<std::string>{} : select_names(scenario, scenario_names(), "scenario");
     const auto names = select_names(controllers, controller_names(), "controller");
-    if (scenarios.empty() && !sweep) throw UsageError("--scenario none runs nothing without --sweep");
+    if (!sweep_parameter.empty()) {
+      if (sweep_values.empty()) throw UsageError("--sweep-parameter needs --sweep-values");
+      for (double v : sweep_values) (void)with_parameter(s, sweep_parameter, v);  // names the bad value now
+    } else if (!sweep_values.empty()) {
+      throw UsageError("--sweep-values needs --sweep-parameter");
+    }
+    if (scenarios.empty() && !sweep && sweep_parameter.empty())
+      throw UsageError("--scenario none runs nothing without --sweep or --sweep-parameter");
     const auto dir = prepare_output_dir(out_dir);
     if (!json_path.empty()) {
       // Fail now, not after the simulations, when the summary cannot be written.
@@ -145,6 +167,17 @@ int main(int argc, char** argv) {
           std::cerr << "drill_string: sweep " << p.controller << " at " << p.f << " Hz stopped early: " << p.status
                     << "\n";
     }
+    if (!sweep_parameter.empty()) {
+      const auto pts = run_parameter_sweep(sweep_parameter, sweep_values, names, s, s.show_progress ? &std::cerr : nullptr);
+      write_parameter_sweep_csv((dir / "drill_string_parameter_sweep.csv").string(), pts);
+      print_parameter_sweep_report(std::cout, pts, s);
+      for (const auto& p : pts) {
+        Run r = to_run(p.run);
+        r.scenario = "parameter_sweep";
+        r.metrics["sweep_value"] = p.value;
+        runs.push_back(std::move(r));
+      }
+    }
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cout << "\nCSV time series in " << dir.string() << "/ (drill_string_<scenario>_<controller>.csv"
               << (sweep ? ", drill_string_sweep.csv" : "") << "); wall time " << fmt(elapsed, 3) << " s";
@@ -155,6 +188,7 @@ int main(int argc, char** argv) {
       nlohmann::json settings = s.to_json();
       settings["quick"] = quick;
       settings["sweep"] = sweep;
+      if (!sweep_parameter.empty()) settings["sweep_parameter"] = sweep_parameter;
       settings["wall_time_s"] = elapsed;
       write_json_summary(json_path, "drill_string", runs, settings);
       std::cout << "JSON summary: " << json_path << "\n";

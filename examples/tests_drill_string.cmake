@@ -71,6 +71,15 @@ endif()
 adastab_drill_string_test(example_drill_string_quick_sweep 0 "Spectral sweep"
                           --quick --scenario none --sweep --controller ar_lqr_finite,lqg --out ${_ds_dir}/sweep)
 adastab_drill_string_test(example_drill_string_help 0 "--sweep-points" --help)
+adastab_drill_string_test(example_drill_string_parameter_sweep 0 "switched_friction with one printed datum changed"
+                          --quick --scenario none --controller lqg --sweep-parameter switch_time
+                          --sweep-values 0.5,2 --no-progress --out ${_ds_dir}/parameter_sweep)
+adastab_drill_string_test(example_drill_string_bad_sweep_parameter 2 "unknown --sweep-parameter 'c_v3'"
+                          --scenario none --sweep-parameter c_v3 --sweep-values 1 --out ${_ds_dir}/bad)
+adastab_drill_string_test(example_drill_string_bad_sweep_value 2 "c_v2 must be finite and > 0"
+                          --scenario none --sweep-parameter c_v2 --sweep-values 0.05,-1 --out ${_ds_dir}/bad)
+adastab_drill_string_test(example_drill_string_sweep_values_alone 2 "--sweep-values needs --sweep-parameter"
+                          --sweep-values 1 --out ${_ds_dir}/bad)
 adastab_drill_string_test(example_drill_string_bad_scenario 2 "unknown scenario 'single_fiction'"
                           --scenario single_fiction --out ${_ds_dir}/bad)
 adastab_drill_string_test(example_drill_string_bad_controller 2 "unknown controller 'lqr_finite'"

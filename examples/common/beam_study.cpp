@@ -46,6 +46,8 @@ void Settings::validate() const {
   if (ol_max_evaluations < 1) throw UsageError("--ol-max-evals must be >= 1");
   if (!(std::isfinite(ol_max_seconds) && ol_max_seconds >= 0)) throw UsageError("--ol-max-seconds must be >= 0");
   if (ol_multistart < 0) throw UsageError("--ol-multistart must be >= 0");
+  if (ol_starts != "all" && ol_starts != "cheapest")
+    throw UsageError("--ol-starts must be all or cheapest (got '" + ol_starts + "')");
   pos("--clipped-r", clipped_r);
   pos("--rtol", rtol);
   pos("--atol", atol);
@@ -65,7 +67,7 @@ nlohmann::json Settings::to_json() const {
           {"modes", modes},   {"layout", layout},             {"zeta", zeta},
           {"horizon_override", horizon}, {"ol_h", ol_h},      {"ol_substeps", ol_substeps},
           {"ol_max_evaluations", ol_max_evaluations},         {"ol_max_seconds", ol_max_seconds},
-          {"ol_multistart", ol_multistart},                   {"clipped_r", clipped_r},
+          {"ol_multistart", ol_multistart},                   {"ol_starts", ol_starts},                   {"clipped_r", clipped_r},
           {"rtol", rtol},     {"atol", atol}};
 }
 
@@ -258,39 +260,64 @@ RunResult run_open_loop_optimal(const Scenario& sc, const Settings& s,
     Mat U;
   };
   std::vector<Cand> cands{{"centre u = 0", Mat::Zero(m, N)}, {"passive u = 1", Mat::Ones(m, N)}};
-  for (const RunResult* w : warm_starts)
-    if (w && w->sim.record.size() > 1) cands.push_back({w->controller + " (averaged)", average_controls(*w, m, N, h_ol)});
-  double best = std::numeric_limits<double>::infinity();
-  std::size_t bi = 0;
-  for (std::size_t i = 0; i < cands.size(); ++i) {
-    const double J = cost.cost(cands[i].U);
-    if (J < best) best = J, bi = i;
+  for (const RunResult* w : warm_starts) {
+    if (!w || w->sim.record.size() <= 1) continue;
+    Mat U = average_controls(*w, m, N, h_ol);
+    // A start equal to one already listed (passive's averaged control is u = 1) is the same LBFGS run.
+    const bool dup = std::any_of(cands.begin(), cands.end(), [&](const Cand& c) { return c.U == U; });
+    if (!dup) cands.push_back({w->controller + " (averaged)", std::move(U)});
   }
+  // The problem is bilinear, hence non-convex: LBFGS finds a local optimum
+  // of the start it is given. Every candidate is a start (cheapest first)
+  // unless ol_starts = "cheapest"; the lowest local optimum is the yardstick.
+  std::vector<double> J0(cands.size());
+  std::vector<std::size_t> order(cands.size());
+  for (std::size_t i = 0; i < cands.size(); ++i) J0[i] = cost.cost(cands[i].U), order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return J0[a] < J0[b]; });
+  if (s.ol_starts == "cheapest") order.resize(1);
   bl::OpenLoopOptions o;
   o.max_evaluations = s.ol_max_evaluations;
   o.max_seconds = s.ol_max_seconds;
-  o.multistart = s.ol_multistart;
   o.ftol_rel = 1e-10;
-  const auto res = bl::solve_open_loop_optimal(cost, o, cands[bi].U);
+  std::optional<bl::OpenLoopResult<double>> res;
+  std::size_t bi = order.front();
+  int evaluations = 0;
+  std::vector<OpenLoopInfo::Start> starts;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::size_t i = order[k];
+    o.multistart = k == 0 ? s.ol_multistart : 0;  // the random starts follow the cheapest candidate's
+    if (adastab::simulate::stderr_is_terminal())  // minutes in all on stop_and_go: say where it is
+      std::cerr << "\rbeam/" << sc.name << "/open_loop_optimal: start " << (k + 1) << " of " << order.size() << " ('"
+                << cands[i].name << "')        " << std::flush;
+    auto ri = bl::solve_open_loop_optimal(cost, o, cands[i].U);
+    evaluations += ri.evaluations;
+    starts.push_back({cands[i].name + (o.multistart > 0 ? " + " + std::to_string(o.multistart) + " random" : ""),
+                      J0[i], ri.cost, ri.evaluations, ri.status_name});
+    if (!res || ri.cost < res->cost) res = std::move(ri), bi = i;
+  }
+  if (adastab::simulate::stderr_is_terminal()) std::cerr << "\r" << std::string(78, ' ') << "\r" << std::flush;
   const double t_opt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double best = J0[bi];
 
-  bl::OpenLoopOptimal<double> replay(res.u, h_ol, nx);
+  bl::OpenLoopOptimal<double> replay(res->u, h_ol, nx);
   RunResult r = simulate_controller(sc, s, replay, "open_loop_optimal", h_ol);
   r.seconds += t_opt;
   r.ol.h = h_ol;
   r.ol.N = N;
-  r.ol.J_internal = res.cost;
+  r.ol.J_internal = res->cost;
   r.ol.J_start = best;
   r.ol.start = cands[bi].name;
-  r.ol.evaluations = res.evaluations;
+  r.ol.starts = starts;
+  r.ol.J_cheapest_start = starts.front().J_end;
+  r.ol.evaluations = evaluations;
   r.ol.seconds = t_opt;
-  r.ol.status = res.status_name;
-  r.ol.converged = res.converged;
-  r.ol.projected_gradient = res.projected_gradient_norm;
-  r.ol.U = res.u;
-  if (!res.converged)
-    r.note = "optimiser stopped by " + res.status_name + " after " + std::to_string(res.evaluations) +
-             " evaluations (|projected gradient| " + fmt(res.projected_gradient_norm, 3) +
+  r.ol.status = res->status_name;
+  r.ol.converged = res->converged;
+  r.ol.projected_gradient = res->projected_gradient_norm;
+  r.ol.U = res->u;
+  if (!res->converged)
+    r.note = "optimiser stopped by " + res->status_name + " after " + std::to_string(res->evaluations) +
+             " evaluations (|projected gradient| " + fmt(res->projected_gradient_norm, 3) +
              "): an upper bound of the optimum";
   return r;
 }
@@ -357,6 +384,10 @@ Run to_run(const std::vector<RunResult>& runs, const RunResult& r) {
     m["ol_solve_time_s"] = r.ol.seconds;
     m["ol_converged"] = r.ol.converged ? 1 : 0;
     m["ol_projected_gradient"] = r.ol.projected_gradient;
+    m["ol_starts"] = static_cast<double>(r.ol.starts.size());
+    m["ol_J_cheapest_start"] = r.ol.J_cheapest_start;
+    // How much the other starts lowered the yardstick (0: the cheapest candidate's optimum was the best).
+    m["ol_improvement_over_cheapest_start"] = 1.0 - r.ol.J_internal / r.ol.J_cheapest_start;
   }
   return out;
 }
@@ -457,6 +488,13 @@ void print_report(std::ostream& os, const std::vector<RunResult>& runs, const st
          << "' (J " << fmt(r.ol.J_start) << "), " << r.ol.evaluations << " evaluations, " << fmt(r.ol.seconds, 3)
          << " s, " << r.ol.status << ", |pg| " << fmt(r.ol.projected_gradient, 2) << "; J on its FOH load "
          << fmt(r.ol.J_internal, 6) << ", replayed on the exact load " << fmt(r.J, 6) << "\n";
+      for (const auto& st : r.ol.starts)
+        os << "    start '" << st.name << "': J " << fmt(st.J_start) << " -> " << fmt(st.J_end, 6) << " ("
+           << st.evaluations << " evaluations, " << st.status << ")\n";
+      if (r.ol.starts.size() > 1)
+        os << "    best of " << r.ol.starts.size() << " starts: " << fmt(r.ol.J_internal, 6) << ", "
+           << fmt(100.0 * (1.0 - r.ol.J_internal / r.ol.J_cheapest_start), 3)
+           << " % below the cheapest candidate's optimum\n";
       if (!r.note.empty()) os << "    note: " << r.note << "\n";
     }
   os << "\nPer run: J [m^2 s], controller update time mean / max [us], wall time [s]\n";

@@ -50,6 +50,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <optional>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -93,7 +94,13 @@ struct Settings {
   int ol_substeps = 1;         ///< FOH load samples per control interval
   int ol_max_evaluations = 500;
   double ol_max_seconds = 0;   ///< per start (0: no limit)
-  int ol_multistart = 0;
+  int ol_multistart = 0;       ///< extra random starts after the cheapest candidate's
+  /// "all": LBFGS from every candidate start (the centre, passive, each other
+  /// run's averaged control) and the best result is the yardstick; "cheapest":
+  /// only from the candidate with the lowest J (one local optimum of the
+  /// bilinear problem: the yardstick before multistart,
+  /// docs/reproduction_beam.md, "The yardstick from several starts").
+  std::string ol_starts = "all";
   // clipped LQR
   double clipped_r = 1e-10;    ///< R = r I on the damper forces [1/N^2]
   // integrator
@@ -126,7 +133,17 @@ struct OpenLoopInfo {
   Eigen::Index N = 0;
   double J_internal = std::numeric_limits<double>::quiet_NaN();  ///< its own J (FOH-sampled load)
   double J_start = std::numeric_limits<double>::quiet_NaN();
-  std::string start;      ///< which warm start was used
+  std::string start;      ///< which start found the yardstick
+  /// One LBFGS run per start tried, in the order tried (the cheapest candidate first).
+  struct Start {
+    std::string name;
+    double J_start = 0, J_end = 0;  ///< internal J (FOH load) before and after
+    int evaluations = 0;
+    std::string status;
+  };
+  std::vector<Start> starts;
+  /// Internal J from the cheapest candidate alone (the one-start yardstick).
+  double J_cheapest_start = std::numeric_limits<double>::quiet_NaN();
   int evaluations = 0;
   double seconds = 0;
   std::string status;

@@ -71,6 +71,15 @@ void Settings::validate() const {
   finite_pos("settle_tolerance", settle_tolerance);
   finite_pos("tail_window", tail_window);
   if (csv_stride < 1) throw UsageError("--csv-stride must be >= 1 (got " + std::to_string(csv_stride) + ")");
+  auto pos_or_unset = [](const char* opt, double v) {
+    if (!std::isnan(v) && !(std::isfinite(v) && v > 0))
+      throw UsageError(std::string(opt) + " must be finite and > 0 (got " + fmt(v) + ")");
+  };
+  pos_or_unset("--c-v2", c_v2);
+  pos_or_unset("--T-B2", T_B2);
+  pos_or_unset("--switch-time", switch_time);
+  finite_pos("--lqg-V", lqg_V);
+  finite_pos("--lqg-W", lqg_W);
   if (sweep_points < 1) throw UsageError("--sweep-points must be >= 1");
   finite_pos("--sweep-f-min", sweep_f_min);
   finite_pos("--sweep-f-max", sweep_f_max);
@@ -128,8 +137,11 @@ nlohmann::json Settings::to_json() const {
           {"limits", limits_on_error ? "error" : "absolute"},
           {"Q", "blkdiag(I_8, 0)"},
           {"R", 1e-4},
-          {"lqg_V", "5.5 I_9"},
-          {"lqg_W", 1}};
+          {"lqg_V", std::to_string(lqg_V) + " I_9"},
+          {"lqg_W", lqg_W},
+          {"c_v2", std::isnan(c_v2) ? nlohmann::json(nullptr) : nlohmann::json(c_v2)},
+          {"T_B2", std::isnan(T_B2) ? nlohmann::json(nullptr) : nlohmann::json(T_B2)},
+          {"switch_time", std::isnan(switch_time) ? nlohmann::json(nullptr) : nlohmann::json(switch_time)}};
 }
 
 adastab::plants::DrillStringScenario<double> make_scenario(const std::string& name, const Settings& s) {
@@ -138,6 +150,12 @@ adastab::plants::DrillStringScenario<double> make_scenario(const std::string& na
   auto sc = adastab::plants::drill_string_scenario<double>(name, s.noise_seed);
   if (s.duration > 0) sc.duration = s.duration;
   for (auto& ch : sc.channels) ch.noise_hold = s.noise_hold > 0 ? s.noise_hold : s.h;
+  if (name == "switched_friction") {
+    auto& stage2 = sc.channels.at(0).schedule.at(1);
+    if (!std::isnan(s.c_v2)) stage2.params.c_v = s.c_v2;
+    if (!std::isnan(s.T_B2)) stage2.params.T_B = s.T_B2;
+    if (!std::isnan(s.switch_time)) stage2.t_start = s.switch_time;
+  }
   return sc;
 }
 
@@ -212,7 +230,9 @@ std::unique_ptr<Controller> make_controller(const std::string& name, const DsPla
                                                                   design.R, o);
   } else if (name == "lqg") {
     const auto d = adastab::discretize::zoh(plant.A(), plant.B(), plant.Bz(), s.h);
-    const auto noise = adastab::estimate::drill_string_covariances(d.Bzd, 9);
+    auto noise = adastab::estimate::drill_string_covariances(d.Bzd, 9);
+    noise.V *= s.lqg_V / 5.5;  // Eq. (5.29): V = 5.5 I_9, W = 1 unless overridden
+    noise.W *= s.lqg_W;
     const auto model = adastab::estimate::full_state_model(d.Ad, d.Bd, noise);
     adastab::baseline::LqgOptions<double> o;
     o.measurement_source = adastab::baseline::LqgMeasurementSource::State;
@@ -667,6 +687,74 @@ void print_sweep_report(std::ostream& os, const std::vector<SweepPoint>& pts, co
   os << "Thesis (qualitative): below 1 Hz the adaptive scheme is 2-10 times better (10-fold for phi1' at 0.1 Hz); "
         "in 1-2.5 Hz the LQG gives smaller phi1 amplitudes while phi3 stays lower with the adaptive scheme; "
         "above 10 Hz both coincide.\n";
+}
+
+const std::vector<std::string>& sweep_parameter_names() {
+  static const std::vector<std::string> v{"c_v2", "T_B2", "switch_time", "lqg_V", "lqg_W"};
+  return v;
+}
+
+Settings with_parameter(const Settings& s, const std::string& parameter, double value) {
+  if (!(std::isfinite(value) && value > 0))
+    throw UsageError("--sweep-values: " + parameter + " must be finite and > 0 (got " + fmt(value) + ")");
+  Settings o = s;
+  if (parameter == "c_v2") o.c_v2 = value;
+  else if (parameter == "T_B2") o.T_B2 = value;
+  else if (parameter == "switch_time") o.switch_time = value;
+  else if (parameter == "lqg_V") o.lqg_V = value;
+  else if (parameter == "lqg_W") o.lqg_W = value;
+  else throw UsageError("unknown --sweep-parameter '" + parameter + "' (known: " + join(sweep_parameter_names()) + ")");
+  o.validate();
+  return o;
+}
+
+std::vector<ParameterSweepPoint> run_parameter_sweep(const std::string& parameter, const std::vector<double>& values,
+                                                     const std::vector<std::string>& controllers, const Settings& s,
+                                                     std::ostream* progress) {
+  std::vector<ParameterSweepPoint> pts;
+  for (double v : values) {
+    const Settings sv = with_parameter(s, parameter, v);
+    for (const auto& c : controllers) {
+      if (progress) *progress << "drill_string: " << parameter << " = " << fmt(v) << ", " << c << "\n";
+      ParameterSweepPoint p;
+      p.parameter = parameter;
+      p.value = v;
+      p.run = run("switched_friction", c, sv);
+      pts.push_back(std::move(p));
+    }
+  }
+  return pts;
+}
+
+void print_parameter_sweep_report(std::ostream& os, const std::vector<ParameterSweepPoint>& pts, const Settings& s) {
+  if (pts.empty()) return;
+  os << "\nswitched_friction with one printed datum changed (--sweep-parameter " << pts.front().parameter
+     << "); thesis LQG: J_x 90.28, a small oscillation of 0.4 / 0.7 rad peak to peak (phi0 / phi3) that does not settle\n";
+  Table t({pts.front().parameter, "controller", "J_x", "E_u", "p2p eps_phi0 [rad]", "p2p eps_phi3 [rad]",
+           "settled after switch [s]", "status"});
+  for (const auto& p : pts) {
+    const auto& m = p.run.metrics;
+    auto get = [&](const char* k) { return m.count(k) ? m.at(k) : detail::nan(); };
+    t.add({fmt(p.value), p.run.controller, fmt(get("J_x")), fmt(get("E_u")), fmt(get("peak_to_peak_eps_phi0_rad"), 3),
+           fmt(get("peak_to_peak_eps_phi3_rad"), 3), fmt(get("settling_after_switch_s"), 3), p.run.status});
+  }
+  t.print(os);
+  os << "  peak to peak over the last " << fmt(s.tail_window) << " s of the run\n";
+}
+
+void write_parameter_sweep_csv(const std::string& path, const std::vector<ParameterSweepPoint>& pts) {
+  std::ofstream f(path);
+  if (!f) throw UsageError("cannot write '" + path + "'");
+  f << "parameter,value,controller,status_ok,J_x,E_u,p2p_eps_phi0_rad,p2p_eps_phi3_rad,settling_after_switch_s\n"
+    << std::setprecision(10);
+  for (const auto& p : pts) {
+    const auto& m = p.run.metrics;
+    auto get = [&](const char* k) { return m.count(k) ? m.at(k) : detail::nan(); };
+    f << p.parameter << ',' << p.value << ',' << p.run.controller << ',' << (p.run.status == "ok" ? 1 : 0) << ','
+      << get("J_x") << ',' << get("E_u") << ',' << get("peak_to_peak_eps_phi0_rad") << ','
+      << get("peak_to_peak_eps_phi3_rad") << ',' << get("settling_after_switch_s") << '\n';
+  }
+  if (!f) throw UsageError("writing '" + path + "' failed");
 }
 
 }  // namespace drill

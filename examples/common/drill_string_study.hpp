@@ -124,6 +124,16 @@ struct Settings {
   /// false (default): the absolute voltage u_d + u_eps is clipped to [-200, 200] V
   /// (docs/interpretations.md#lqg-and-drill-string-misprints); true: u_eps itself is clipped to [-200, 200] V.
   bool limits_on_error = false;
+  /// switched_friction's printed data, overridable for the diagnosis of the
+  /// LQG after the switch (docs/reproduction_drill_string.md): the second
+  /// stage's Stribeck steepness c_v (Table 5.3: 0.05 s/rad), its static
+  /// friction T_B (310.5518 N m), the switch time (1 s); NaN = as printed.
+  double c_v2 = std::numeric_limits<double>::quiet_NaN();
+  double T_B2 = std::numeric_limits<double>::quiet_NaN();
+  double switch_time = std::numeric_limits<double>::quiet_NaN();
+  /// LQG covariances of Eq. (5.29): V = lqg_V I_9, W = lqg_W (thesis 5.5, 1).
+  double lqg_V = 5.5;
+  double lqg_W = 1;
   // spectral sweep (Figs. 5.15-5.16)
   int sweep_points = 30;
   double sweep_f_min = 0.1, sweep_f_max = 20;
@@ -220,6 +230,29 @@ std::vector<SweepPoint> run_sweep(const std::vector<std::string>& controllers, c
                                   std::ostream* progress = nullptr);
 
 const std::vector<std::string>& sweep_signal_names();
+
+/// One point of a sweep of one printed datum (--sweep-parameter): the
+/// switched_friction run of a controller with that datum changed.
+struct ParameterSweepPoint {
+  std::string parameter;  ///< c_v2 | T_B2 | switch_time | lqg_V | lqg_W
+  double value = 0;
+  RunResult run;
+};
+
+/// Names --sweep-parameter accepts.
+const std::vector<std::string>& sweep_parameter_names();
+/// Settings with `parameter` set to `value`. @throws UsageError (unknown name).
+Settings with_parameter(const Settings& s, const std::string& parameter, double value);
+/// switched_friction for each value and controller (progress on `progress`).
+std::vector<ParameterSweepPoint> run_parameter_sweep(const std::string& parameter, const std::vector<double>& values,
+                                                     const std::vector<std::string>& controllers, const Settings& s,
+                                                     std::ostream* progress);
+/// The table: value, J_x, E_u, the peak-to-peak angle errors of the last
+/// tail_window seconds, settled, beside the thesis' LQG figures (J_x 90.28,
+/// 0.4 / 0.7 rad).
+void print_parameter_sweep_report(std::ostream& os, const std::vector<ParameterSweepPoint>& pts, const Settings& s);
+/// Long format: parameter, value, controller, status, J_x, E_u, p2p phi0, p2p phi3, settling_after_switch_s.
+void write_parameter_sweep_csv(const std::string& path, const std::vector<ParameterSweepPoint>& pts);
 
 /// Long-format CSV: f_Hz, controller, amplitudes of phi0..phi3 [rad] and
 /// phi0'..phi3' [rad/s].

@@ -12,6 +12,8 @@
 //    leave mode 5 undamped and the switching law refuses the plant.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
@@ -106,6 +108,28 @@ TEST(BeamExample, AdaptiveBeatsPassiveAndPassiveNeverBeatsTheOptimum) {
   EXPECT_LE(ol->ol.J_internal, ol->ol.J_start);
   // The replay on the exact load and the optimiser's FOH-sampled load agree.
   EXPECT_NEAR(ol->J / ol->ol.J_internal, 1.0, 0.02);
+  // The yardstick from several starts (ol_starts = "all"): one LBFGS run from
+  // each candidate (centre, passive u = 1, the adaptive run's averaged control;
+  // passive's averaged control is u = 1 again and not run twice); each run
+  // ends no worse than it started, and the yardstick is the lowest.
+  ASSERT_EQ(ol->ol.starts.size(), 3u);
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const auto& st : ol->ol.starts) {
+    EXPECT_LE(st.J_end, st.J_start) << st.name;
+    lowest = std::min(lowest, st.J_end);
+  }
+  EXPECT_EQ(ol->ol.J_internal, lowest);
+  EXPECT_EQ(ol->ol.J_cheapest_start, ol->ol.starts.front().J_end);
+  for (const auto& st : ol->ol.starts) EXPECT_GE(st.J_start, ol->ol.starts.front().J_start) << st.name;
+  // The one-start yardstick is the same deterministic LBFGS run from the cheapest candidate.
+  auto s1 = s;
+  s1.ol_starts = "cheapest";
+  const auto one = beam::run_scenario("constant_speed", {"passive", "lyapunov_switching", "open_loop_optimal"}, s1);
+  const auto* ol1 = beam::find(one, "constant_speed", "open_loop_optimal");
+  ASSERT_TRUE(ol1);
+  ASSERT_EQ(ol1->ol.starts.size(), 1u);
+  EXPECT_EQ(ol1->ol.J_internal, ol->ol.J_cheapest_start);
+  EXPECT_GE(ol1->ol.J_internal, ol->ol.J_internal);
   // Semi-active: every control in the box.
   for (const auto* r : {pa, ls, ol}) {
     EXPECT_LE(r->sim.record.inputs().maxCoeff(), 1.0);

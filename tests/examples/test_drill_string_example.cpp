@@ -185,6 +185,31 @@ TEST(DrillStringExample, WithTheDefaultSensorNoiseTheSingleFrictionResultDoesNot
   EXPECT_EQ(ra.metrics.at("saturated_updates"), 1.0);  // only the start (u_max)
 }
 
+// The overrides of the printed switched_friction data (--c-v2, --switch-time,
+// --lqg-V) act where they should and nowhere else: causality (a change of the
+// second stage cannot alter anything before the switch), the switch instant
+// itself, and the LQG's dependence on V / W only.
+TEST(DrillStringExample, PrintedDataOverridesActOnlyWhereTheyShould) {
+  Settings s = short_settings(1.5);
+  const RunResult base = run("switched_friction", "lqg", s);
+  ASSERT_EQ(base.status, "ok");
+  EXPECT_DOUBLE_EQ(base.switch_time, 1.0);
+  const RunResult steeper = run("switched_friction", "lqg", with_parameter(s, "c_v2", 0.1));
+  ASSERT_EQ(steeper.status, "ok");
+  EXPECT_EQ(steeper.metrics.at("J_x_at_switch"), base.metrics.at("J_x_at_switch"));
+  EXPECT_GT(std::abs(steeper.metrics.at("J_x") - base.metrics.at("J_x")), 1e-6 * base.metrics.at("J_x"));
+  const RunResult early = run("switched_friction", "lqg", with_parameter(s, "switch_time", 0.7));
+  EXPECT_DOUBLE_EQ(early.switch_time, 0.7);
+  // V = 55 I with W = 1 and V = 5.5 I with W = 0.1 are the same filter.
+  const RunResult v = run("switched_friction", "lqg", with_parameter(s, "lqg_V", 55.0));
+  const RunResult w = run("switched_friction", "lqg", with_parameter(s, "lqg_W", 0.1));
+  EXPECT_NEAR(v.metrics.at("J_x"), w.metrics.at("J_x"), 1e-9 * v.metrics.at("J_x"));
+  EXPECT_GT(std::abs(v.metrics.at("J_x") - base.metrics.at("J_x")), 1e-6 * base.metrics.at("J_x"));
+  EXPECT_THROW(with_parameter(s, "c_v3", 1.0), UsageError);
+  EXPECT_THROW(with_parameter(s, "c_v2", -1.0), UsageError);
+  EXPECT_THROW(with_parameter(s, "switch_time", std::nan("")), UsageError);
+}
+
 TEST(DrillStringExample, CsvAndJsonCarryTheDocumentedColumnsAndNames) {
   const RunResult r = run("two_frictions", "ar_lqr_finite", short_settings(0.5));
   ASSERT_EQ(r.status, "ok");
