@@ -13,7 +13,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 REASONS = ["none", "identification not ready", "no disturbance model", "solver failed", "non-finite input",
            "non-finite disturbance", "non-finite control", "excitation too low", "assumption violated",
-           "destabilising gain"]
+           "destabilising gain", "alpha below alpha_min"]
 
 
 def has_diagnostics(cols):
@@ -47,7 +47,14 @@ def figure(path, title, response, runs):
         used.update(int(v) for v in d["fallback_reason"])
     ax[0].set_ylabel(ylabel)
     ax[1].set_ylabel("AR order (FPE)")
-    ax[2].set_ylabel("rho(A_z)")
+    # A spuriously unstable window can give rho in the hundreds for a sample;
+    # the axis is cut at 2 so that the values near 1, which decide the shift, stay visible.
+    top = max(max(r[2]["rho_z"]) for r in runs)
+    if top > 2.0:
+        ax[2].set_ylim(0.0, 2.0)
+        ax[2].set_ylabel("rho(A_z) (cut at 2;\nmax %.3g)" % top)
+    else:
+        ax[2].set_ylabel("rho(A_z)")
     ax[2].axhline(1.0, color="k", lw=0.5, ls=":")
     ax[3].set_ylabel("alpha in use")
     ax[4].set_ylabel("fallback reason")

@@ -16,6 +16,7 @@ const char* to_string(FallbackReason r) noexcept {
     case FallbackReason::ExcitationTooLow: return "excitation too low";
     case FallbackReason::AssumptionViolated: return "assumption violated";
     case FallbackReason::DestabilisingGain: return "shifted gain destabilising";
+    case FallbackReason::AlphaBelowMinimum: return "required alpha below alpha_min";
   }
   return "unknown";
 }
@@ -32,6 +33,7 @@ const char* to_key(FallbackReason r) noexcept {
     case FallbackReason::ExcitationTooLow: return "excitation_too_low";
     case FallbackReason::AssumptionViolated: return "assumption_violated";
     case FallbackReason::DestabilisingGain: return "destabilising_gain";
+    case FallbackReason::AlphaBelowMinimum: return "alpha_below_minimum";
   }
   return "unknown";
 }

@@ -310,7 +310,7 @@ TEST(ArLqrInfinite, UpdateDoesNotAllocate) {
       ASSERT_TRUE(u.allFinite());
     }
     const auto& d = ctl.diagnostics();
-    if (d.fallback_reason == FallbackReason::SolverFailed) ++miss;
+    if (d.fallback_reason == FallbackReason::AlphaBelowMinimum) ++miss;  // cache misses
     if (d.fallback_reason == FallbackReason::NonFiniteDisturbance) ++nonfinite;
     if (d.fallback_reason == FallbackReason::IdentificationNotReady) ++notready;
     if (!d.fallback_active) {
@@ -680,6 +680,34 @@ TEST(ArLqrInfinite, ExactPolicyHonoursAlphaMin) {
     z << std::pow(1.3, k);
     ctl.update({0.05 * k, x, z});
     EXPECT_GE(ctl.diagnostics().alpha, o.alpha_min) << k;
+  }
+}
+
+// A model too unstable for the shift (rho = 1.3: alpha = beta / rho = 0.76 <
+// alpha_min = 0.8) is reported as such, not as a failed solve: the diagnostics
+// record of a run must tell a user which of the two happened. Both policies.
+TEST(ArLqrInfinite, AlphaBelowTheMinimumIsReportedAsSuch) {
+  for (const AlphaPolicy policy : {AlphaPolicy::Cached, AlphaPolicy::Exact}) {
+    std::mt19937 rng(82);
+    const auto plant = random_plant(2, 1, 1, 0.05, rng);
+    Opts o;
+    o.identifier = {id_opts(1, 3, 12)};
+    o.alpha_policy = policy;
+    Ctrl ctl(plant, Mat::Identity(4, 4), Mat::Identity(1, 1), o);
+    Vec x = Vec::Ones(4), z(1);
+    int below = 0;
+    for (int k = 0; k < 20; ++k) {
+      z << std::pow(1.3, k);
+      ctl.update({0.05 * k, x, z});
+      const auto& d = ctl.diagnostics();
+      if (d.ar_order == 0) continue;  // identification not ready
+      EXPECT_NEAR(d.disturbance_model_radius, 1.3, 1e-9) << k;
+      EXPECT_TRUE(d.fallback_active) << k;
+      EXPECT_EQ(d.fallback_reason, FallbackReason::AlphaBelowMinimum) << k;
+      ++below;
+    }
+    EXPECT_GT(below, 10);
+    EXPECT_STREQ(adastab::to_key(FallbackReason::AlphaBelowMinimum), "alpha_below_minimum");
   }
 }
 

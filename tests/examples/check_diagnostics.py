@@ -10,7 +10,7 @@ Properties checked, each from its definition rather than from a stored value:
     FallbackReason key, each in [0, 1]; the reason shares sum to 1 and
     any = 1 - none;
   * every time-series CSV ends with the diagnostics columns; codes are
-    integers 0..9; ar_order is the sum of the per-channel orders, and every
+    integers 0..10; ar_order is the sum of the per-channel orders, and every
     channel order is 0 while ar_order is 0; rho_z >= 0; a discrete AR row on
     its nominal law has alpha = 1 when rho_z < beta and 0 < alpha <= beta /
     rho_z when rho_z >= beta (Algorithm 3.4 step 7 for ar_lqr_infinite; the
@@ -29,7 +29,7 @@ import sys
 
 KEYS = ["none", "identification_not_ready", "no_disturbance_model", "solver_failed", "non_finite_input",
         "non_finite_disturbance", "non_finite_control", "excitation_too_low", "assumption_violated",
-        "destabilising_gain"]
+        "destabilising_gain", "alpha_below_minimum"]
 TAIL = ["rho_z", "rho_cl", "alpha", "fallback_reason"]
 AR = ("ar_lqr_infinite", "ar_lqr_finite")
 

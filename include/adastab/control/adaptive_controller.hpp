@@ -59,19 +59,24 @@ enum class FallbackReason {
   /// rho(Ad - Bd K_x) >= 1 (DARE(alpha Ad, alpha Bd) only makes alpha (Ad - Bd K_x)
   /// stable); the nearest stabilising alpha above it is applied.
   DestabilisingGain,
+  /// The alpha shift the identified model requires, beta / rho(A_z), lies
+  /// below the controller's alpha_min (rho > beta / alpha_min): no law is
+  /// cached or allowed for it; the last valid law is kept. Not a solver
+  /// failure: the model is (spuriously or truly) too unstable for the shift.
+  AlphaBelowMinimum,
 };
 
 /// Number of FallbackReason values; their integer codes are 0 .. count - 1 in
 /// the order declared above (None = 0), stable across releases: the
 /// simulation's diagnostics record and the study files write the code.
-constexpr int fallback_reason_count = 10;
-static_assert(static_cast<int>(FallbackReason::DestabilisingGain) + 1 == fallback_reason_count,
+constexpr int fallback_reason_count = 11;
+static_assert(static_cast<int>(FallbackReason::AlphaBelowMinimum) + 1 == fallback_reason_count,
               "a new FallbackReason goes last and raises fallback_reason_count");
 
 /// Human-readable name of a FallbackReason (static storage, no allocation).
 const char* to_string(FallbackReason r) noexcept;
 /// Identifier of a FallbackReason for file keys ("none",
-/// "identification_not_ready", ..., "destabilising_gain"): snake_case of the
+/// "identification_not_ready", ..., "alpha_below_minimum"): snake_case of the
 /// enumerator, stable across releases (static storage, no allocation).
 const char* to_key(FallbackReason r) noexcept;
 

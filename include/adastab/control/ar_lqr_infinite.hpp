@@ -74,7 +74,7 @@
 //    176 J s with the exact alpha). Every grid
 //    point is solved at construction, so update() never solves a DARE and
 //    never allocates. A required alpha below alpha_min (rho > beta/alpha_min)
-//    is a cache miss: the last valid law is kept (SolverFailed). The grid
+//    is a cache miss: the last valid law is kept (AlphaBelowMinimum). The grid
 //    has at most max_alpha_grid_size points beside alpha = 1 (an
 //    alpha_grid_growth near 1 would otherwise mean thousands of DAREs and
 //    their storage at construction: growth 1.001 gave 3999 points);
@@ -85,7 +85,7 @@
 //    is not warm-started). This ALLOCATES and costs a DARE per alpha change;
 //    alpha = 1 (stable models) is cached and allocation-free. alpha_min is
 //    honoured as in Cached (a required alpha below it keeps the last valid
-//    law, SolverFailed), and the same grid is solved at construction so that
+//    law, AlphaBelowMinimum), and the same grid is solved at construction so that
 //    a computed gain whose closed loop is unstable falls back to the nearest
 //    stabilising grid entry above its alpha (DestabilisingGain).
 //
@@ -94,10 +94,11 @@
 //
 // Fallbacks (never NaN): identification not ready -> plant LQR; a failed
 // solve (naive DARE, Exact-mode DARE, Schur iteration of A_z, a singular
-// diagonal block), a cache miss or a non-finite gain -> the last valid law
-// (K_x, K_z and orders of the last successful update, applied to the current
-// samples), or the plant LQR when there is none yet; reported as
-// SolverFailed. Exceptions never leave update(). A non-finite state is
+// diagonal block) or a non-finite gain -> the last valid law (K_x, K_z and
+// orders of the last successful update, applied to the current samples), or
+// the plant LQR when there is none yet, reported as SolverFailed; a required
+// alpha below alpha_min -> the same law, reported as AlphaBelowMinimum.
+// Exceptions never leave update(). A non-finite state is
 // handled by the base class (last control held). A non-finite disturbance
 // sample with a finite state (a dead sensor) applies the plant LQR of Eq.
 // (3.29) (NonFiniteDisturbance); the sample is not fed to the identifier and
@@ -278,7 +279,8 @@ class ArLqrInfinite final : public AdaptiveController<Scalar> {
   void apply_plant(const Input& in, Eigen::Ref<Vector> u, FallbackReason why, const char* phase);
 
   /// The last valid law on the current samples, or the plant LQR.
-  void apply_last(const Input& in, Eigen::Ref<Vector> u, const char* phase);
+  void apply_last(const Input& in, Eigen::Ref<Vector> u, const char* phase,
+                  FallbackReason why = FallbackReason::SolverFailed);
 
   Plant plant_;
   Options opt_;

@@ -125,7 +125,7 @@ void ArLqrInfinite<Scalar>::compute_control(const Input& in, Eigen::Ref<Vector> 
     if (!(rho_used_ < opt_.beta)) alpha = opt_.beta / rho_used_;
     Eigen::Index k = 0;
     if (!select_alpha(alpha, k)) {
-      apply_last(in, u, "alpha below alpha_min: last valid law");
+      apply_last(in, u, "alpha below alpha_min: last valid law", FallbackReason::AlphaBelowMinimum);
       return;
     }
     const bool exact = opt_.alpha_policy == AlphaPolicy::Exact && k == exact_slot_;
@@ -612,9 +612,10 @@ void ArLqrInfinite<Scalar>::apply_plant(const Input& in, Eigen::Ref<Vector> u, F
 }
 
 template <typename Scalar>
-void ArLqrInfinite<Scalar>::apply_last(const Input& in, Eigen::Ref<Vector> u, const char* phase) {
+void ArLqrInfinite<Scalar>::apply_last(const Input& in, Eigen::Ref<Vector> u, const char* phase,
+                                       FallbackReason why) {
   if (!has_last_) {
-    apply_plant(in, u, FallbackReason::SolverFailed, phase);
+    apply_plant(in, u, why, phase);
     return;
   }
   auto& d = this->mutable_diagnostics();
@@ -625,7 +626,7 @@ void ArLqrInfinite<Scalar>::apply_last(const Input& in, Eigen::Ref<Vector> u, co
     u.noalias() -= last_Kz_.middleCols(off, nj) * history_.channel(j, nj);
     off += nj;
   }
-  this->set_fallback(FallbackReason::SolverFailed);
+  this->set_fallback(why);
   d.alpha = last_alpha_;
   d.closed_loop_radius = last_rho_cl_;
   d.state_gain = last_Kx_;
