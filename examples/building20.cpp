@@ -57,6 +57,14 @@ int main(int argc, char** argv) {
                  "on (the identifier refines ill-conditioned windows, the default) or off (plain normal "
                  "equations; a diagnostic)")
       ->capture_default_str();
+  app.add_option("--plant", s.plant,
+                 "rm (the finite-element frame, the thesis' plant) or sm (the simplified model the controllers "
+                 "are designed on; a diagnostic without model mismatch)")
+      ->capture_default_str();
+  app.add_option("--state", s.state,
+                 "estimate (the AR controllers act on the Kalman estimate, the thesis) or exact (on the SM "
+                 "plant's state and ground acceleration without delay; needs --plant sm; a diagnostic)")
+      ->capture_default_str();
   app.add_option("--horizon", s.horizon, "horizon i_T of ar_lqr_finite in samples (thesis: ~5000 needed; >= 1)")
       ->capture_default_str();
   app.add_option("--max-growth", s.max_growth,
@@ -135,6 +143,10 @@ int main(int argc, char** argv) {
               << ", n_max = " << s.n_max << ", beta = " << s.beta << ", i_T = " << s.horizon << ", R = " << fmt(s.r)
               << " I; Kalman W = 1e-6 I, V = I; accelerometer noise " << fmt(s.noise) << " m/s^2; effort match '"
               << s.effort_match << "' (tolerance " << fmt(s.match_tolerance) << ")\n";
+    if (s.plant == "sm" || s.state == "exact" || s.ar_refine == "off")
+      std::cout << "DIAGNOSTIC settings, not the thesis': plant " << (s.plant == "sm" ? "the SM (no model mismatch)" : "the RM")
+                << "; AR controllers on " << (s.state == "exact" ? "the SM's exact state, no delay" : "the Kalman estimate")
+                << "; identifier refinement " << s.ar_refine << "\n";
     std::vector<RunResult> all;
     std::vector<Run> runs;
     for (const auto& sc : scenarios) {

@@ -124,6 +124,14 @@ struct Settings {
   /// refinement existed -- a diagnostic (docs/reproduction_building20.md,
   /// "Polyharmonic").
   std::string ar_refine = "on";
+  /// Diagnostics of the adaptive law's information (docs/reproduction_building20.md):
+  /// plant "rm" (the finite-element frame, the thesis' setting) or "sm" (the
+  /// simplified model every controller is designed on: no model mismatch);
+  /// state "estimate" (the AR controllers act on the Kalman estimate of the SM
+  /// state, the thesis' setting) or "exact" (on the SM plant's own state and
+  /// ground acceleration, without the one-sample delay; needs plant "sm").
+  std::string plant = "rm";
+  std::string state = "estimate";
   int horizon = 5000;       ///< i_T of ar_lqr_finite (thesis: ~5000 needed)
   /// ar_lqr_finite: plain LQR (3.29) while the identified model would grow by
   /// more than this over the horizon, rho(A_z)^(i_T - 1) (0: no limit, the

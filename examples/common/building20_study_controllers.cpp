@@ -59,6 +59,7 @@ std::unique_ptr<Controller> make_controller(const std::string& name, const Build
                                                : adastab::control::AlphaPolicy::Cached;
     p.R = sm.control_weight(s.r);
     p.options["ar_lqr_infinite"] = o;
+    if (s.state == "exact") return adastab::registry::make_ar_lqr_infinite(p);  // reads the SM state itself
     return estimated(adastab::registry::make_ar_lqr_infinite(p), b.kalman);
   }
   if (name == "ar_lqr_finite") {
@@ -69,6 +70,7 @@ std::unique_ptr<Controller> make_controller(const std::string& name, const Build
     p.R = sm.control_weight(s.r);
     p.horizon = s.horizon;
     p.options["ar_lqr_finite"] = o;
+    if (s.state == "exact") return adastab::registry::make_ar_lqr_finite(p);
     return estimated(adastab::registry::make_ar_lqr_finite(p), b.kalman);
   }
   if (!(rho > 0)) throw UsageError("controller '" + name + "' needs an R multiplier > 0");

@@ -21,6 +21,9 @@ Simulation simulate_on(adastab::simulate::Plant<double>& plant, Controller& c, c
   so.accelerometer_noise_std = s.noise;
   so.ground_noise_std = s.ground_noise;
   so.seed = s.seed;
+  // --state exact: a state-feedback law on the SM plant gets x(t_k) and the
+  // ground acceleration at t_k, no delay (the ideal information, a diagnostic).
+  if (s.state == "exact" && c.measurement_size() == 0 && c.state_size() > 0) so.one_sample_delay = false;
   auto o = pl::building20_loop_options(b.sm, xg.duration(), so);
   o.divergence_threshold = s.divergence_threshold;
   o.show_progress = progress && s.show_progress;
@@ -130,6 +133,12 @@ Simulation rm_run(const std::string& controller, const Building& b, const Settin
   const auto t0 = std::chrono::steady_clock::now();
   auto c = make_controller(controller, b, s, rho);
   const double design = detail::seconds_since(t0);
+  if (s.plant == "sm") {  // the diagnostic without model mismatch
+    auto plant = b.sm.linear_plant();
+    Simulation r = simulate_on(plant, *c, b, s, xg, label, true);
+    r.design_s = design;
+    return r;
+  }
   auto plant = b.make_rm_plant(s);
   Simulation r = simulate_on(plant, *c, b, s, xg, label, true);
   r.design_s = design;

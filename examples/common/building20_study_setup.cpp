@@ -47,6 +47,11 @@ void Settings::validate() const {
                      std::to_string(S_min) + ")");
   if (S_min > S) throw UsageError("--S-min (" + std::to_string(S_min) + ") must be <= --S (" + std::to_string(S) + ")");
   if (!(std::isfinite(beta) && beta > 0 && beta < 1)) throw UsageError("--alpha (beta) must be in (0, 1) (got " + fmt(beta) + ")");
+  if (plant != "rm" && plant != "sm") throw UsageError("--plant must be rm or sm (got '" + plant + "')");
+  if (state != "estimate" && state != "exact")
+    throw UsageError("--state must be estimate or exact (got '" + state + "')");
+  if (state == "exact" && plant != "sm")
+    throw UsageError("--state exact needs --plant sm (the finite-element frame has no state of the simplified model)");
   if (ar_refine != "on" && ar_refine != "off")
     throw UsageError("--ar-refine must be on or off (got '" + ar_refine + "')");
   if (alpha_policy != "cached" && alpha_policy != "exact")
@@ -87,7 +92,7 @@ adastab::identify::SlidingArOptions<double> Settings::identifier() const {
 nlohmann::json Settings::to_json() const {
   return {{"h", h},         {"S", S},
           {"S_min", S_min}, {"n_max", n_max},
-          {"beta", beta},   {"alpha_policy", alpha_policy}, {"ar_refine", ar_refine}, {"i_T", horizon}, {"max_growth", max_growth},
+          {"beta", beta},   {"alpha_policy", alpha_policy}, {"ar_refine", ar_refine}, {"plant", plant}, {"state", state}, {"i_T", horizon}, {"max_growth", max_growth},
           {"R", r},         {"sm", sm},
           {"duration", duration}, {"record", record},
           {"noise", noise}, {"ground_noise", ground_noise},
