@@ -14,7 +14,8 @@ endif()
 set(_adastab_example_out ${CMAKE_CURRENT_BINARY_DIR}/ctest_out)
 
 # The diagnostics columns and fallback rates of a quick run's files
-# (tests/examples/check_diagnostics.py), after that run (a ctest fixture).
+# (tests/examples/check_diagnostics.py), and every JSON name documented, after
+# that run (a ctest fixture).
 find_program(ADASTAB_PYTHON3 NAMES python3)
 function(adastab_example_diagnostics_test study json folder prefix)
   if(NOT ADASTAB_PYTHON3)
@@ -25,6 +26,12 @@ function(adastab_example_diagnostics_test study json folder prefix)
            COMMAND ${ADASTAB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/examples/check_diagnostics.py ${json} ${folder} ${prefix})
   set_tests_properties(example_${study}_diagnostics PROPERTIES
     TIMEOUT 120 LABELS example FIXTURES_REQUIRED ${study}_quick_files)
+  # Every name of the summary documented in docs/output_format.md (tests/docs/check_output_format.py).
+  add_test(NAME example_${study}_json_documented
+           COMMAND ${ADASTAB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/docs/check_output_format.py
+                   ${PROJECT_SOURCE_DIR}/docs/output_format.md ${study} ${json})
+  set_tests_properties(example_${study}_json_documented PROPERTIES
+    TIMEOUT 60 LABELS "example;docs" FIXTURES_REQUIRED ${study}_quick_files)
 endfunction()
 
 # Runs `cmd...`; passes only when the exit status equals `code`.

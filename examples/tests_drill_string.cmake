@@ -59,21 +59,14 @@ set(_ds_file_args -DEXPECT_FILE=${_ds_dir}/quick.json
 adastab_drill_string_test(example_drill_string_quick 0 "Adaptive (ar_lqr_finite) vs LQG"
                           --quick --no-progress --out ${_ds_dir}/quick --json ${_ds_dir}/quick.json)
 set(_ds_file_args "")
-find_program(ADASTAB_PYTHON3 NAMES python3)
-if(ADASTAB_PYTHON3)
-  set_tests_properties(example_drill_string_quick PROPERTIES FIXTURES_SETUP drill_string_quick_files)
-  add_test(NAME example_drill_string_diagnostics
-           COMMAND ${ADASTAB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/examples/check_diagnostics.py
-                   ${_ds_dir}/quick.json ${_ds_dir}/quick drill_string_)
-  set_tests_properties(example_drill_string_diagnostics PROPERTIES
-    TIMEOUT 120 LABELS examples FIXTURES_REQUIRED drill_string_quick_files)
-endif()
 adastab_drill_string_test(example_drill_string_quick_sweep 0 "Spectral sweep"
-                          --quick --scenario none --sweep --controller ar_lqr_finite,lqg --out ${_ds_dir}/sweep)
+                          --quick --scenario none --sweep --controller ar_lqr_finite,lqg --out ${_ds_dir}/sweep
+                          --json ${_ds_dir}/sweep.json)
 adastab_drill_string_test(example_drill_string_help 0 "--sweep-points" --help)
 adastab_drill_string_test(example_drill_string_parameter_sweep 0 "switched_friction with one printed datum changed"
                           --quick --scenario none --controller lqg --sweep-parameter switch_time
-                          --sweep-values 0.5,2 --no-progress --out ${_ds_dir}/parameter_sweep)
+                          --sweep-values 0.5,2 --no-progress --out ${_ds_dir}/parameter_sweep
+                          --json ${_ds_dir}/parameter_sweep.json)
 adastab_drill_string_test(example_drill_string_bad_sweep_parameter 2 "unknown --sweep-parameter 'c_v3'"
                           --scenario none --sweep-parameter c_v3 --sweep-values 1 --out ${_ds_dir}/bad)
 adastab_drill_string_test(example_drill_string_bad_sweep_value 2 "c_v2 must be finite and > 0"
@@ -95,3 +88,23 @@ adastab_drill_string_test(example_drill_string_bad_folder 2 "cannot be created"
 adastab_drill_string_test(example_drill_string_diverging 0 "stopped early"
                           --quick --scenario single_friction --controller lqg --divergence-threshold 5
                           --out ${_ds_dir}/diverging)
+
+# Checks of the files the runs above wrote, after them (ctest fixtures).
+find_program(ADASTAB_PYTHON3 NAMES python3)
+if(ADASTAB_PYTHON3)
+  set_tests_properties(example_drill_string_quick PROPERTIES FIXTURES_SETUP drill_string_quick_files)
+  add_test(NAME example_drill_string_diagnostics
+           COMMAND ${ADASTAB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/examples/check_diagnostics.py
+                   ${_ds_dir}/quick.json ${_ds_dir}/quick drill_string_)
+  set_tests_properties(example_drill_string_diagnostics PROPERTIES
+    TIMEOUT 120 LABELS examples FIXTURES_REQUIRED drill_string_quick_files)
+  # Every name of the three summaries (scenarios, spectral sweep, parameter sweep) documented.
+  set_tests_properties(example_drill_string_quick_sweep PROPERTIES FIXTURES_SETUP drill_string_sweep_files)
+  set_tests_properties(example_drill_string_parameter_sweep PROPERTIES FIXTURES_SETUP drill_string_sweep_files)
+  add_test(NAME example_drill_string_json_documented
+           COMMAND ${ADASTAB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/docs/check_output_format.py
+                   ${PROJECT_SOURCE_DIR}/docs/output_format.md drill_string ${_ds_dir}/quick.json
+                   ${_ds_dir}/sweep.json ${_ds_dir}/parameter_sweep.json)
+  set_tests_properties(example_drill_string_json_documented PROPERTIES
+    TIMEOUT 60 LABELS "examples;docs" FIXTURES_REQUIRED "drill_string_quick_files;drill_string_sweep_files")
+endif()
