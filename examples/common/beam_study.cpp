@@ -393,8 +393,8 @@ Run to_run(const std::vector<RunResult>& runs, const RunResult& r) {
 }
 
 void write_csv(const std::string& path, const Scenario& sc, const RunResult& r, int stride) {
-  std::ofstream f(path);
-  if (!f) throw UsageError("cannot write '" + path + "'");
+  AtomicOutputFile out(path);
+  std::ostream& f = out.stream();
   const auto& rec = r.sim.record;
   const Eigen::Index n = sc.beam.modes(), m = sc.beam.supports();
   f << "t,s,v";
@@ -415,7 +415,7 @@ void write_csv(const std::string& path, const Scenario& sc, const RunResult& r, 
     write_diagnostics_row(f, r.sim.diagnostics, k);
     f << '\n';
   }
-  if (!f) throw UsageError("writing '" + path + "' failed");
+  out.commit();
 }
 
 void print_table_5_14(std::ostream& os, const std::vector<RunResult>& runs, const std::vector<std::string>& scen,

@@ -119,8 +119,8 @@ void print_scenario_report(std::ostream& os, const std::vector<RunResult>& runs,
 }
 
 void write_csv(const std::string& path, const RunResult& r, int stride, double force_unit) {
-  std::ofstream f(path);
-  if (!f) throw UsageError("cannot write '" + path + "'");
+  AtomicOutputFile out(path);
+  std::ostream& f = out.stream();
   const auto& rec = r.run.sim.record;
   const Eigen::Index nf = rec.output_size();
   f << "t,xg,q10,a10,q_roof,a_roof,J_x,u_norm2,fa_max_N";
@@ -145,7 +145,7 @@ void write_csv(const std::string& path, const RunResult& r, int stride, double f
     write_diagnostics_row(f, r.run.sim.diagnostics, k);
     f << "\n";
   }
-  if (!f) throw UsageError("writing '" + path + "' failed");
+  out.commit();
 }
 
 }  // namespace building

@@ -423,8 +423,8 @@ Run to_run(const RunResult& r) {
 }
 
 void write_csv(const std::string& path, const RunResult& r, int stride) {
-  std::ofstream f(path);
-  if (!f) throw UsageError("cannot write '" + path + "'");
+  AtomicOutputFile out(path);
+  std::ostream& f = out.stream();
   const auto& rec = r.sim.record;
   f << "t";
   for (const auto& n : state_names()) f << "," << n;
@@ -451,7 +451,7 @@ void write_csv(const std::string& path, const RunResult& r, int stride) {
     write_diagnostics_row(f, r.sim.diagnostics, k);
     f << "\n";
   }
-  if (!f) throw UsageError("writing '" + path + "' failed");
+  out.commit();
 }
 
 void print_report(std::ostream& os, const std::vector<RunResult>& runs, const Settings& s) {
@@ -616,8 +616,8 @@ const std::vector<std::string>& sweep_signal_names() {
 }
 
 void write_sweep_csv(const std::string& path, const std::vector<SweepPoint>& pts) {
-  std::ofstream f(path);
-  if (!f) throw UsageError("cannot write '" + path + "'");
+  AtomicOutputFile out(path);
+  std::ostream& f = out.stream();
   f << "f_Hz,controller";
   for (const auto& n : sweep_signal_names()) f << ",amp_" << n;
   f << ",status\n" << std::setprecision(10);
@@ -626,7 +626,7 @@ void write_sweep_csv(const std::string& path, const std::vector<SweepPoint>& pts
     for (int i = 0; i < 8; ++i) f << "," << p.amplitude(i);
     f << "," << (p.status == "ok" ? "ok" : "stopped") << "\n";
   }
-  if (!f) throw UsageError("writing '" + path + "' failed");
+  out.commit();
 }
 
 std::vector<Run> sweep_runs(const std::vector<SweepPoint>& pts) {
@@ -743,8 +743,8 @@ void print_parameter_sweep_report(std::ostream& os, const std::vector<ParameterS
 }
 
 void write_parameter_sweep_csv(const std::string& path, const std::vector<ParameterSweepPoint>& pts) {
-  std::ofstream f(path);
-  if (!f) throw UsageError("cannot write '" + path + "'");
+  AtomicOutputFile out(path);
+  std::ostream& f = out.stream();
   f << "parameter,value,controller,status_ok,J_x,E_u,p2p_eps_phi0_rad,p2p_eps_phi3_rad,settling_after_switch_s\n"
     << std::setprecision(10);
   for (const auto& p : pts) {
@@ -754,7 +754,7 @@ void write_parameter_sweep_csv(const std::string& path, const std::vector<Parame
       << get("J_x") << ',' << get("E_u") << ',' << get("peak_to_peak_eps_phi0_rad") << ','
       << get("peak_to_peak_eps_phi3_rad") << ',' << get("settling_after_switch_s") << '\n';
   }
-  if (!f) throw UsageError("writing '" + path + "' failed");
+  out.commit();
 }
 
 }  // namespace drill

@@ -247,8 +247,8 @@ Run to_run(const RunResult& r) {
 }
 
 void write_csv(const std::string& path, const RunResult& r, int stride) {
-  std::ofstream f(path);
-  if (!f) throw UsageError("cannot write '" + path + "'");
+  AtomicOutputFile out(path);
+  std::ostream& f = out.stream();
   const auto& rec = r.sim.record;
   f << "t,q1,q2,v1,v2,u,k3,J,J_x,E_u,K1,K2,K3,K4,fallback";
   write_diagnostics_header(f, r.sim.diagnostics);
@@ -265,19 +265,19 @@ void write_csv(const std::string& path, const RunResult& r, int stride) {
     write_diagnostics_row(f, r.sim.diagnostics, k);
     f << '\n';
   }
-  if (!f) throw UsageError("writing '" + path + "' failed");
+  out.commit();
 }
 
 void write_gains_csv(const std::string& path, const RunResult& r) {
-  std::ofstream f(path);
-  if (!f) throw UsageError("cannot write '" + path + "'");
+  AtomicOutputFile out(path);
+  std::ostream& f = out.stream();
   f << "t,outcome,K1,K2,K3,K4,error_vs_lqr_k3,error_vs_lqr_k3_damaged\n" << std::setprecision(10);
   for (const auto& e : r.events) {
     f << e.t << ',' << e.outcome;
     for (int i = 0; i < e.K.size(); ++i) f << ',' << e.K(i);
     f << ',' << e.error_nominal << ',' << e.error_damaged << '\n';
   }
-  if (!f) throw UsageError("writing '" + path + "' failed");
+  out.commit();
 }
 
 std::string gain_string(const RowVec& K) {

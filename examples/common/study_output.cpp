@@ -51,16 +51,31 @@ void write_json_summary(const std::string& path, const std::string& plant, const
     if (!r.fallback_rates.empty()) run["fallback_rates"] = r.fallback_rates;
     j["runs"].push_back(std::move(run));
   }
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw UsageError("cannot write JSON summary '" + path + "'");
-    f << j.dump(2) << "\n";
-    if (!f) throw UsageError("writing JSON summary '" + path + "' failed");
-  }
+  AtomicOutputFile out(path);
+  out.stream() << j.dump(2) << "\n";
+  out.commit();
+}
+
+AtomicOutputFile::AtomicOutputFile(std::string path) : path_(std::move(path)), tmp_(path_ + ".tmp"), f_(tmp_) {
+  if (!f_) throw UsageError("cannot write '" + path_ + "' (cannot create '" + tmp_ + "')");
+}
+
+AtomicOutputFile::~AtomicOutputFile() {
+  if (committed_) return;
+  f_.close();
   std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw UsageError("cannot write JSON summary '" + path + "': " + ec.message());
+  std::filesystem::remove(tmp_, ec);  // nothing to report from a destructor
+}
+
+void AtomicOutputFile::commit() {
+  f_.flush();
+  if (!f_) throw UsageError("writing '" + path_ + "' failed (disk full or removed?)");
+  f_.close();
+  if (f_.fail()) throw UsageError("writing '" + path_ + "' failed when closing it");
+  std::error_code ec;
+  std::filesystem::rename(tmp_, path_, ec);
+  if (ec) throw UsageError("cannot write '" + path_ + "': " + ec.message());
+  committed_ = true;
 }
 
 Table::Table(std::vector<std::string> header) : header_(std::move(header)) {}

@@ -65,8 +65,31 @@ std::map<std::string, double> fallback_rates(const adastab::simulate::FallbackSh
 void write_diagnostics_header(std::ostream& os, const adastab::simulate::DiagnosticsRecord<double>& d);
 void write_diagnostics_row(std::ostream& os, const adastab::simulate::DiagnosticsRecord<double>& d, Eigen::Index k);
 
-/// Writes the --json summary atomically (temporary file, then rename), so a
-/// failed run never leaves a half-written file.
+/// An output file written under a temporary name (`path` + ".tmp", in the
+/// same folder) and renamed onto `path` by commit(), so that a failed or
+/// interrupted write never leaves a half-written file under the final name:
+/// an existing file keeps its previous content until the rename. Destroyed
+/// without commit() (an exception while writing), it removes the temporary.
+/// @throws UsageError naming the file when it cannot be opened, written or
+///         renamed.
+class AtomicOutputFile {
+ public:
+  explicit AtomicOutputFile(std::string path);
+  ~AtomicOutputFile();
+  AtomicOutputFile(const AtomicOutputFile&) = delete;
+  AtomicOutputFile& operator=(const AtomicOutputFile&) = delete;
+  std::ostream& stream() { return f_; }
+  /// Flushes, checks the stream, closes and renames the file into place.
+  void commit();
+
+ private:
+  std::string path_, tmp_;
+  std::ofstream f_;
+  bool committed_ = false;
+};
+
+/// Writes the --json summary atomically (AtomicOutputFile), so a failed run
+/// never leaves a half-written file.
 void write_json_summary(const std::string& path, const std::string& plant, const std::vector<Run>& runs,
                         const nlohmann::json& settings = nlohmann::json::object());
 
