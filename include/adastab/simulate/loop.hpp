@@ -29,7 +29,10 @@
 //  5. the controller is updated; its control is saturated to [u_min, u_max]
 //     (the actuator; the controller's own saturation applies before) and held
 //     on [t_k, t_{k+1}); its diagnostics after the update are recorded in
-//     the row of t_k of SimulationResult::diagnostics;
+//     the row of t_k of SimulationResult::diagnostics; options.faults
+//     (simulate/faults.hpp) act on the measurement of step 3 and on the
+//     control here (actuator faults, missed deadlines, jitter), recorded in
+//     SimulationResult::faults;
 //  6. the plant advances to t_{k+1} with z first-order held between z(t_k)
 //     and z(t_{k+1}) (or held at z(t_k): DisturbanceHold::ZeroOrder). An
 //     event strictly inside the interval splits the step: the plant advances
@@ -82,6 +85,7 @@
 #include "adastab/simulate/plant.hpp"
 #include "adastab/simulate/progress.hpp"
 #include "adastab/simulate/diagnostics_record.hpp"
+#include "adastab/simulate/faults.hpp"
 #include "adastab/simulate/recorder.hpp"
 
 namespace adastab {
@@ -136,6 +140,8 @@ struct LoopOptions {
   /// Progress on stderr (only when stderr is a terminal).
   bool show_progress = true;
   std::string progress_label = "simulation";
+  /// Sensor, actuator and timing faults to inject (simulate/faults.hpp; empty: none).
+  FaultSchedule<Scalar> faults;
 };
 
 /// Something that happens at `time`: a parameter change (`change` may swap
@@ -168,6 +174,8 @@ struct SimulationResult {
   /// rho(A_z), alpha, fallback reason) and the shares of its updates under
   /// each law (simulate/diagnostics_record.hpp).
   DiagnosticsRecord<Scalar> diagnostics;
+  /// The faults that acted at each row (simulate/faults.hpp).
+  FaultRecord<Scalar> faults;
   std::vector<EventRecord<Scalar>> events; ///< applied events, in order
   long long controller_updates = 0;
   double update_time_mean_us = 0;          ///< controller update() wall time
@@ -236,6 +244,10 @@ class SampledDataLoop {
                Scalar& Eu, SimulationResult<Scalar>& res);
   bool apply_event(const Event<Scalar>& e, Scalar t, Scalar Jx, Scalar Eu, SimulationResult<Scalar>& res);
   void saturate(Vector& u) const;
+  void validate_faults() const;
+  void check_fault_channels() const;
+  std::uint64_t apply_sensor_faults(Scalar t, Packet& p);
+  std::uint64_t apply_actuator_faults(Scalar t, Vector& u) const;
 
   Plant<Scalar>& plant_;
   AdaptiveController<Scalar>& controller_;
@@ -253,6 +265,16 @@ class SampledDataLoop {
   Vector z_k_, z_next_, z_end_, z_s_, z_e_, y_, u_, u_prev_, u_init_, sx_, sy_, sd_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
+  // Faults: the value each Stuck sensor fault holds, the timing generator,
+  // the samples left of a missed deadline, the last command that reached the
+  // plant before actuator faults, the new control during a jittered span.
+  Vector stuck_;
+  std::vector<unsigned char> stuck_set_;
+  std::mt19937_64 fault_rng_;
+  std::normal_distribution<double> fault_normal_{0.0, 1.0};
+  std::uniform_real_distribution<double> fault_uniform_{0.0, 1.0};
+  int hold_left_ = 0;
+  Vector u_cmd_last_, u_tmp_;
 };
 
 /// One run: SampledDataLoop(plant, controller, options).run().

@@ -82,6 +82,10 @@ SimulationResult<Scalar> SampledDataLoop<Scalar>::run() {
   SimulationResult<Scalar> res;
   res.record.configure(n_, m_, nz_, ny_, nd_, steps_ + 1);
   res.diagnostics.configure(controller_.diagnostics().channel_orders.size(), steps_ + 1);
+  res.faults.active.reserve(static_cast<std::size_t>(steps_ + 1));
+  res.faults.deadline_missed.reserve(static_cast<std::size_t>(steps_ + 1));
+  res.faults.jitter.reserve(static_cast<std::size_t>(steps_ + 1));
+  const bool faults = !opt_.faults.empty();
   res.events.reserve(events_.size());
   ProgressReporter progress(opt_.progress_label, steps_, opt_.show_progress);
 
@@ -125,10 +129,14 @@ SimulationResult<Scalar> SampledDataLoop<Scalar>::run() {
     // 3. measurements
     Packet& pk = packets_[cur];
     if (!measure(tk, x, pk, interval_cost, res)) break;
+    std::uint64_t fault_mask = faults ? apply_sensor_faults(tk, pk) : 0;
     const Packet& given = (opt_.sensor_delay && k > 0) ? packets_[1 - cur] : pk;
     // 4. record and divergence check
     res.record.append(tk, x, u_prev_, z_k_, y_, given.d, Jx, Eu, false);
     res.diagnostics.append(controller_.diagnostics());
+    res.faults.active.push_back(fault_mask);
+    res.faults.deadline_missed.push_back(0);
+    res.faults.jitter.push_back(Scalar(0));
     res.stop_time = tk;
     const Scalar xmax = x.size() ? x.cwiseAbs().maxCoeff() : Scalar(0);
     if (xmax > opt_.divergence_threshold) {
@@ -147,6 +155,27 @@ SimulationResult<Scalar> SampledDataLoop<Scalar>::run() {
       break;
     }
     saturate(u_);
+    Scalar jitter = Scalar(0);
+    if (faults) {
+      // A missed deadline: the plant keeps the last command it received (its
+      // actuator faults applied again below, so a fault starting now acts).
+      bool missed = false;
+      if (hold_left_ > 0) {
+        --hold_left_;
+        missed = true;
+      } else if (opt_.faults.timing.missed_deadline_probability > 0 &&
+                 fault_uniform_(fault_rng_) < opt_.faults.timing.missed_deadline_probability) {
+        hold_left_ = opt_.faults.timing.hold_samples - 1;
+        missed = true;
+      }
+      if (missed) u_ = u_cmd_last_;
+      else u_cmd_last_ = u_;
+      fault_mask |= apply_actuator_faults(tk, u_);
+      res.faults.active.back() = fault_mask;
+      res.faults.deadline_missed.back() = missed ? 1 : 0;
+      if (!missed && opt_.faults.timing.jitter_fraction > 0)
+        jitter = static_cast<Scalar>(fault_uniform_(fault_rng_) * opt_.faults.timing.jitter_fraction) * opt_.sample_time;
+    }
     res.record.set_last_control(u_);
     res.record.set_last_fallback(controller_.diagnostics().fallback_active);
     res.diagnostics.set_last(controller_.diagnostics());
@@ -175,6 +204,20 @@ SimulationResult<Scalar> SampledDataLoop<Scalar>::run() {
     z_s_ = z_k_;
     Scalar cost_sum = Scalar(0);
     bool step_ok = true;
+    // Jitter: the previous control acts on [t_k, t_k + delta), unless an
+    // event falls inside that span (the event keeps its exact time).
+    if (jitter > Scalar(0) && jitter < hk &&
+        !(next_event < sorted_.size() && sorted_[next_event].time < tk + jitter)) {
+      z_e_ = z_k_ + (jitter / hk) * (z_end_ - z_k_);
+      u_tmp_ = u_;
+      u_ = u_prev_;
+      const bool ok_j = advance(s, jitter, z_s_, z_e_, cost_sum, Jx, Eu, res);
+      u_ = u_tmp_;
+      if (!ok_j) break;
+      s = tk + jitter;
+      z_s_ = z_e_;
+      res.faults.jitter.back() = jitter;
+    }
     // events strictly inside (t_k, t_{k+1}) split the step
     while (next_event < sorted_.size() && sorted_[next_event].time < tk1 - tol) {
       const Event<Scalar>& e = sorted_[next_event];
@@ -256,6 +299,7 @@ void SampledDataLoop<Scalar>::validate_options() {
   check_noise("options.state_noise_std", opt_.state_noise_std, controller_.state_size());
   check_noise("options.output_noise_std", opt_.output_noise_std, plant_.output_size());
   check_noise("options.disturbance_noise_std", opt_.disturbance_noise_std, controller_.disturbance_size());
+  validate_faults();
   const Scalar span = (opt_.end_time - opt_.start_time) / opt_.sample_time;
   if (!(span < Scalar(1e12))) throw InvalidArgument("options.sample_time", "gives too many steps");
   steps_ = static_cast<Eigen::Index>(std::ceil(static_cast<double>(span) - 1e-9));
@@ -316,6 +360,15 @@ void SampledDataLoop<Scalar>::setup() {
   if (ncy == 0) sy_.resize(0);
   rng_.seed(opt_.noise_seed);
   normal_.reset();
+  stuck_ = Vector::Zero(static_cast<Eigen::Index>(opt_.faults.sensors.size()));
+  stuck_set_.assign(opt_.faults.sensors.size(), 0);
+  fault_rng_.seed(opt_.faults.timing.seed);
+  fault_normal_.reset();
+  fault_uniform_.reset();
+  hold_left_ = 0;
+  u_cmd_last_ = u_init_;
+  u_tmp_ = Vector::Zero(m_);
+  check_fault_channels();
   // Stable insertion sort by time (few events). Not std::stable_sort: it
   // allocates a temporary buffer (nothrow operator new), and setup() is
   // meant to be cheap to repeat.
@@ -421,6 +474,104 @@ bool SampledDataLoop<Scalar>::apply_event(const Event<Scalar>& e, Scalar t, Scal
   r.input_cost = Eu;
   res.events.push_back(std::move(r));
   return true;
+}
+
+template <typename Scalar>
+void SampledDataLoop<Scalar>::validate_faults() const {
+  const auto& f = opt_.faults;
+  if (f.sensors.size() + f.actuators.size() > 64)
+    throw InvalidArgument("options.faults", "at most 64 sensor and actuator faults (the record's mask has 64 bits)");
+  auto window = [](const std::string& name, Scalar start, Scalar end, Scalar value) {
+    if (!std::isfinite(static_cast<double>(start))) throw InvalidArgument(name + ".start", "must be finite");
+    if (!(end > start)) throw InvalidArgument(name + ".end", "must be > start (+inf: to the end of the run)");
+    if (!std::isfinite(static_cast<double>(value))) throw InvalidArgument(name + ".value", "must be finite");
+  };
+  for (std::size_t i = 0; i < f.sensors.size(); ++i) {
+    const auto& s = f.sensors[i];
+    const std::string name = "options.faults.sensors[" + std::to_string(i) + "]";
+    window(name, s.start, s.end, s.value);
+    if (s.channel < 0) throw InvalidArgument(name + ".channel", "must be >= 0");
+    if (s.kind == SensorFaultKind::NoiseBurst && s.value < Scalar(0))
+      throw InvalidArgument(name + ".value", "a noise burst's standard deviation must be >= 0");
+  }
+  for (std::size_t j = 0; j < f.actuators.size(); ++j) {
+    const auto& a = f.actuators[j];
+    const std::string name = "options.faults.actuators[" + std::to_string(j) + "]";
+    window(name, a.start, a.end, a.value);
+    if (!(a.channel >= 0 && a.channel < plant_.input_size()))
+      throw DimensionError(name + ".channel", "must be in [0, " + std::to_string(plant_.input_size()) +
+                                                  "), the plant's inputs");
+    if (a.kind == ActuatorFaultKind::GainLoss && !(a.value >= Scalar(0) && a.value <= Scalar(1)))
+      throw InvalidArgument(name + ".value", "the remaining gain must be in [0, 1]");
+    if (a.kind == ActuatorFaultKind::ReducedLimit && !(a.value >= Scalar(0)))
+      throw InvalidArgument(name + ".value", "the reduced limit must be >= 0");
+  }
+  const auto& t = f.timing;
+  if (!(t.missed_deadline_probability >= 0 && t.missed_deadline_probability <= 1))
+    throw InvalidArgument("options.faults.timing.missed_deadline_probability", "must be in [0, 1]");
+  if (t.hold_samples < 1) throw InvalidArgument("options.faults.timing.hold_samples", "must be >= 1");
+  if (!(t.jitter_fraction >= 0 && t.jitter_fraction < 1))
+    throw InvalidArgument("options.faults.timing.jitter_fraction", "must be in [0, 1)");
+}
+
+template <typename Scalar>
+void SampledDataLoop<Scalar>::check_fault_channels() const {
+  for (std::size_t i = 0; i < opt_.faults.sensors.size(); ++i) {
+    const auto& s = opt_.faults.sensors[i];
+    const Packet& p = packets_[0];
+    const Eigen::Index size = s.signal == SensorSignal::State ? p.x.size()
+                              : s.signal == SensorSignal::Measurement ? p.y.size()
+                                                                      : p.d.size();
+    if (s.channel >= size)
+      throw DimensionError("options.faults.sensors[" + std::to_string(i) + "].channel",
+                           "must be < " + std::to_string(size) + ", the channels the controller '" +
+                               controller_.name() + "' reads of that signal");
+  }
+}
+
+template <typename Scalar>
+std::uint64_t SampledDataLoop<Scalar>::apply_sensor_faults(Scalar t, Packet& p) {
+  std::uint64_t mask = 0;
+  for (std::size_t i = 0; i < opt_.faults.sensors.size(); ++i) {
+    const auto& f = opt_.faults.sensors[i];
+    Vector& v = f.signal == SensorSignal::State ? p.x : f.signal == SensorSignal::Measurement ? p.y : p.d;
+    Scalar& c = v(f.channel);
+    if (!f.active(t)) {
+      if (t < f.start) stuck_(static_cast<Eigen::Index>(i)) = c, stuck_set_[i] = 1;  // the last clean reading
+      continue;
+    }
+    mask |= std::uint64_t(1) << i;
+    switch (f.kind) {
+      case SensorFaultKind::Dropout: c = std::numeric_limits<Scalar>::quiet_NaN(); break;
+      case SensorFaultKind::Stuck:
+        if (!stuck_set_[i]) stuck_(static_cast<Eigen::Index>(i)) = c, stuck_set_[i] = 1;
+        c = stuck_(static_cast<Eigen::Index>(i));
+        break;
+      case SensorFaultKind::Bias: c += f.value; break;
+      case SensorFaultKind::Drift: c += f.value * (t - f.start); break;
+      case SensorFaultKind::NoiseBurst: c += f.value * static_cast<Scalar>(fault_normal_(fault_rng_)); break;
+    }
+  }
+  return mask;
+}
+
+template <typename Scalar>
+std::uint64_t SampledDataLoop<Scalar>::apply_actuator_faults(Scalar t, Vector& u) const {
+  std::uint64_t mask = 0;
+  const std::size_t ns = opt_.faults.sensors.size();
+  for (std::size_t j = 0; j < opt_.faults.actuators.size(); ++j) {
+    const auto& f = opt_.faults.actuators[j];
+    if (!f.active(t)) continue;
+    mask |= std::uint64_t(1) << (ns + j);
+    Scalar& c = u(f.channel);
+    switch (f.kind) {
+      case ActuatorFaultKind::Loss: c = Scalar(0); break;
+      case ActuatorFaultKind::Stuck: c = f.value; break;
+      case ActuatorFaultKind::GainLoss: c *= f.value; break;
+      case ActuatorFaultKind::ReducedLimit: c = std::min(std::max(c, -f.value), f.value); break;
+    }
+  }
+  return mask;
 }
 
 template <typename Scalar>
