@@ -97,6 +97,7 @@ int main(int argc, char** argv) {
   app.add_option("--sweep-h", sweep_h, "sampling periods of the sweep [s]")->capture_default_str();
   app.add_option("--sweep-alpha", sweep_alpha, "alpha margins of the sweep [1/s]")->capture_default_str();
   app.add_option("--sweep-u0", sweep_u0, "base controls u0* of the sweep (values in [-1, 1])")->capture_default_str();
+  app.add_option("--fault", s.fault_specs, fault_option_help());
   app.add_option("--out", out_dir, "output folder for the CSV files")->capture_default_str();
   app.add_option("--json", json_path, "write a machine-readable summary to this file");
   app.add_option("--csv-stride", s.csv_stride, "write every k-th sample to the CSV files")->capture_default_str();
@@ -125,6 +126,7 @@ int main(int argc, char** argv) {
     }
     const auto scen = select_names(scenario, scenario_names(), "scenario");
     const auto names = select_names(controllers, controller_names(), "controller");
+    s.faults = parse_faults(s.fault_specs);  // UsageError naming the bad token: exit 2
     s.validate();
     std::vector<double> hs, alphas, u0s;
     if (do_sweep) {

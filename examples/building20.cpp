@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--data-dir", s.data_dir, "the project's data/ folder (benchmark20/, earthquakes/)")
       ->capture_default_str();
+  app.add_option("--fault", s.fault_specs, fault_option_help());
   app.add_option("--out", out_dir, "output folder for the CSV files")->capture_default_str();
   app.add_option("--json", json_path, "write a machine-readable summary to this file (default: none)");
   app.add_option("--csv-stride", s.csv_stride, "write every k-th sample to the CSV files")->capture_default_str();
@@ -114,6 +115,7 @@ int main(int argc, char** argv) {
       s.hinf_gamma_tolerance = 1e-2;
     }
     s.show_progress = !no_progress;
+    s.faults = parse_faults(s.fault_specs);  // UsageError naming the bad token: exit 2
     s.validate();
     std::vector<std::string> allowed_scenarios = scenario_names();
     allowed_scenarios.push_back("record");

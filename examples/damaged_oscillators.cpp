@@ -54,6 +54,7 @@ int main(int argc, char** argv) {
   app.add_option("--divergence-threshold", s.divergence_threshold,
                  "stop a run when ||x||_inf exceeds this (partial results kept)")
       ->capture_default_str();
+  app.add_option("--fault", s.fault_specs, fault_option_help());
   app.add_option("--out", out_dir, "output folder for the CSV files")->capture_default_str();
   app.add_option("--json", json_path, "write a machine-readable summary to this file");
   app.add_option("--csv-stride", s.csv_stride, "write every k-th sample to the CSV files")->capture_default_str();
@@ -70,6 +71,7 @@ int main(int argc, char** argv) {
     s.held_restart = restart == "held";
     const auto scenarios = select_names(scenario, scenario_names(), "scenario");
     const auto names = select_names(controllers, controller_names(), "controller");
+    s.faults = parse_faults(s.fault_specs);  // UsageError naming the bad token: exit 2
     s.validate();
     const auto dir = prepare_output_dir(out_dir);
     if (!json_path.empty()) {

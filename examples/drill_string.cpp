@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
   app.add_option("--noise-hold", s.noise_hold,
                  "hold time of the friction noise [s], an integer multiple of --h; 0 = h (not stated in the thesis)")
       ->capture_default_str();
+  app.add_option("--fault", s.fault_specs, fault_option_help());
   app.add_option("--out", out_dir, "output folder for the CSV files")->capture_default_str();
   app.add_option("--json", json_path, "write a machine-readable summary to this file (default: none)");
   app.add_option("--csv-stride", s.csv_stride, "write every k-th sample to the CSV files")->capture_default_str();
@@ -116,6 +117,7 @@ int main(int argc, char** argv) {
     }
     s.show_progress = !no_progress;
     s.limits_on_error = limits == "error";
+    s.faults = parse_faults(s.fault_specs);  // UsageError naming the bad token: exit 2
     s.validate();
     const std::vector<std::string> scenarios =
         scenario == "none" ? std::vector<std::string>{} : select_names(scenario, scenario_names(), "scenario");

@@ -73,6 +73,12 @@ adastab_drill_string_test(example_drill_string_bad_sweep_value 2 "c_v2 must be f
                           --scenario none --sweep-parameter c_v2 --sweep-values 0.05,-1 --out ${_ds_dir}/bad)
 adastab_drill_string_test(example_drill_string_sweep_values_alone 2 "--sweep-values needs --sweep-parameter"
                           --sweep-values 1 --out ${_ds_dir}/bad)
+# --fault: a stuck actuator and missed deadlines on a short run; a bad token named, exit 2.
+adastab_drill_string_test(example_drill_string_faults 0 "Adaptive (ar_lqr_finite) vs LQG"
+                          --quick --scenario switched_friction --controller ar_lqr_finite,lqg --no-progress
+                          --fault actuator:u1:stuck@1.2..1.5 --fault deadline:miss=0.05/2
+                          --out ${_ds_dir}/faults --json ${_ds_dir}/faults.json)
+adastab_drill_string_test(example_drill_string_bad_fault 2 "'q5'" --fault sensor:q5:nan@1 --out ${_ds_dir}/bad)
 adastab_drill_string_test(example_drill_string_bad_scenario 2 "unknown scenario 'single_fiction'"
                           --scenario single_fiction --out ${_ds_dir}/bad)
 adastab_drill_string_test(example_drill_string_bad_controller 2 "unknown controller 'lqr_finite'"
@@ -98,13 +104,14 @@ if(ADASTAB_PYTHON3)
                    ${_ds_dir}/quick.json ${_ds_dir}/quick drill_string_)
   set_tests_properties(example_drill_string_diagnostics PROPERTIES
     TIMEOUT 120 LABELS examples FIXTURES_REQUIRED drill_string_quick_files)
-  # Every name of the three summaries (scenarios, spectral sweep, parameter sweep) documented.
+  # Every name of the four summaries (scenarios, spectral sweep, parameter sweep, faults) documented.
   set_tests_properties(example_drill_string_quick_sweep PROPERTIES FIXTURES_SETUP drill_string_sweep_files)
   set_tests_properties(example_drill_string_parameter_sweep PROPERTIES FIXTURES_SETUP drill_string_sweep_files)
+  set_tests_properties(example_drill_string_faults PROPERTIES FIXTURES_SETUP drill_string_sweep_files)
   add_test(NAME example_drill_string_json_documented
            COMMAND ${ADASTAB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/docs/check_output_format.py
                    ${PROJECT_SOURCE_DIR}/docs/output_format.md drill_string ${_ds_dir}/quick.json
-                   ${_ds_dir}/sweep.json ${_ds_dir}/parameter_sweep.json)
+                   ${_ds_dir}/sweep.json ${_ds_dir}/parameter_sweep.json ${_ds_dir}/faults.json)
   set_tests_properties(example_drill_string_json_documented PROPERTIES
     TIMEOUT 60 LABELS "examples;docs" FIXTURES_REQUIRED "drill_string_quick_files;drill_string_sweep_files")
 endif()

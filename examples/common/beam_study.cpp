@@ -63,12 +63,14 @@ adastab::plants::BeamParameters<double> Settings::beam_parameters() const {
 }
 
 nlohmann::json Settings::to_json() const {
-  return {{"h", h},           {"alpha_margin", alpha_margin}, {"u0", u0},
+  nlohmann::json j = {{"h", h},           {"alpha_margin", alpha_margin}, {"u0", u0},
           {"modes", modes},   {"layout", layout},             {"zeta", zeta},
           {"horizon_override", horizon}, {"ol_h", ol_h},      {"ol_substeps", ol_substeps},
           {"ol_max_evaluations", ol_max_evaluations},         {"ol_max_seconds", ol_max_seconds},
           {"ol_multistart", ol_multistart},                   {"ol_starts", ol_starts},                   {"clipped_r", clipped_r},
           {"rtol", rtol},     {"atol", atol}};
+  j["faults"] = fault_specs;
+  return j;
 }
 
 Scenario make_scenario(const std::string& name, const Settings& s) {
@@ -137,6 +139,7 @@ RunResult simulate_controller(const Scenario& sc, const Settings& s, adastab::Ad
   namespace sim = adastab::simulate;
   auto plant = detail::make_plant(sc, s);
   sim::LoopOptions<double> lo;
+  lo.faults = s.faults;
   lo.sample_time = h;
   lo.end_time = sc.T_f;
   lo.Q = sc.beam.Q();
@@ -369,6 +372,7 @@ Run to_run(const std::vector<RunResult>& runs, const RunResult& r) {
   out.controller = r.controller;
   out.status = r.status;
   out.fallback_rates = fallback_rates(r.sim.diagnostics.fallback_shares());
+  add_fault_metrics(out.metrics, r.sim);
   auto& m = out.metrics;
   m["J"] = r.J;
   m["J_normalised"] = normalised(runs, r);
@@ -401,7 +405,7 @@ void write_csv(const std::string& path, const Scenario& sc, const RunResult& r, 
   for (const auto& nm : detail::state_names(n)) f << ',' << nm;
   for (Eigen::Index j = 1; j <= m; ++j) f << ",u" << j;
   f << ",J,w_mid,w_load";
-  write_diagnostics_header(f, r.sim.diagnostics);
+  write_diagnostics_header(f, r.sim);
   f << "\n" << std::setprecision(10);
   const double L = sc.beam.parameters().L;
   for (Eigen::Index k = 0; k < rec.size(); ++k) {
@@ -412,7 +416,7 @@ void write_csv(const std::string& path, const Scenario& sc, const RunResult& r, 
     for (Eigen::Index j = 0; j < m; ++j) f << ',' << rec.inputs()(k, j);
     const double sp = std::min(r.load_position(k), L);
     f << ',' << rec.state_cost()(k) << ',' << sc.beam.deflection(x, L / 2) << ',' << sc.beam.deflection(x, sp);
-    write_diagnostics_row(f, r.sim.diagnostics, k);
+    write_diagnostics_row(f, r.sim, k);
     f << '\n';
   }
   out.commit();

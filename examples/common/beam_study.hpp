@@ -114,6 +114,11 @@ struct Settings {
   /// The thesis' setting (Table 5.12 with the staggered supports, Table 5.13 horizons).
   bool thesis_model() const { return modes == 5 && layout == "staggered" && zeta == 0 && horizon == 0; }
 
+  /// --fault: the specifications as given and the schedule parsed from them
+  /// (docs/faults.md); every run of the study injects them.
+  std::vector<std::string> fault_specs;
+  adastab::simulate::FaultSchedule<double> faults;
+
   nlohmann::json to_json() const;
 };
 

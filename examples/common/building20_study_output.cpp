@@ -125,7 +125,7 @@ void write_csv(const std::string& path, const RunResult& r, int stride, double f
   const Eigen::Index nf = rec.output_size();
   f << "t,xg,q10,a10,q_roof,a_roof,J_x,u_norm2,fa_max_N";
   for (Eigen::Index j = 0; j < rec.input_size(); ++j) f << ",u" << (j + 1);
-  write_diagnostics_header(f, r.run.sim.diagnostics);
+  write_diagnostics_header(f, r.run.sim);
   f << "\n" << std::setprecision(9);
   const auto t = rec.time();
   const auto X = rec.states();
@@ -142,7 +142,7 @@ void write_csv(const std::string& path, const RunResult& r, int stride, double f
     f << t(k) << "," << Z(k, 0) << "," << X(k, i10) << "," << Y(k, i10) << "," << X(k, iroof) << "," << Y(k, iroof)
       << "," << J(k) << "," << u2 << "," << fa;
     for (Eigen::Index j = 0; j < U.cols(); ++j) f << "," << U(k, j);
-    write_diagnostics_row(f, r.run.sim.diagnostics, k);
+    write_diagnostics_row(f, r.run.sim, k);
     f << "\n";
   }
   out.commit();

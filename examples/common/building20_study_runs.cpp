@@ -25,6 +25,7 @@ Simulation simulate_on(adastab::simulate::Plant<double>& plant, Controller& c, c
   // ground acceleration at t_k, no delay (the ideal information, a diagnostic).
   if (s.state == "exact" && c.measurement_size() == 0 && c.state_size() > 0) so.one_sample_delay = false;
   auto o = pl::building20_loop_options(b.sm, xg.duration(), so);
+  o.faults = s.faults;
   o.divergence_threshold = s.divergence_threshold;
   o.show_progress = progress && s.show_progress;
   o.progress_label = label;
@@ -296,6 +297,7 @@ Run to_run(const RunResult& r) {
   out.metrics = r.metrics;
   out.status = r.status;
   out.fallback_rates = fallback_rates(r.run.sim.diagnostics.fallback_shares());
+  add_fault_metrics(out.metrics, r.run.sim);
   return out;
 }
 

@@ -90,7 +90,7 @@ adastab::identify::SlidingArOptions<double> Settings::identifier() const {
 }
 
 nlohmann::json Settings::to_json() const {
-  return {{"h", h},         {"S", S},
+  nlohmann::json j = {{"h", h},         {"S", S},
           {"S_min", S_min}, {"n_max", n_max},
           {"beta", beta},   {"alpha_policy", alpha_policy}, {"ar_refine", ar_refine}, {"plant", plant}, {"state", state}, {"i_T", horizon}, {"max_growth", max_growth},
           {"R", r},         {"sm", sm},
@@ -101,6 +101,8 @@ nlohmann::json Settings::to_json() const {
           {"hinf_gamma_tolerance", hinf_gamma_tolerance},
           {"sensor_delay_s", h}, {"Q", "blkdiag(K/2, M/2, 0) of the SM (5.49)"},
           {"kalman", "W = 1e-6 I60, V = I20, G = I60 (5.48)"}};
+  j["faults"] = fault_specs;
+  return j;
 }
 
 namespace detail {

@@ -119,7 +119,7 @@ adastab::plants::SpectralSweep<double> Settings::sweep() const {
 }
 
 nlohmann::json Settings::to_json() const {
-  return {{"h", h},
+  nlohmann::json j = {{"h", h},
           {"S", S},
           {"S_min", S_min},
           {"n_max", n_max},
@@ -142,6 +142,8 @@ nlohmann::json Settings::to_json() const {
           {"c_v2", std::isnan(c_v2) ? nlohmann::json(nullptr) : nlohmann::json(c_v2)},
           {"T_B2", std::isnan(T_B2) ? nlohmann::json(nullptr) : nlohmann::json(T_B2)},
           {"switch_time", std::isnan(switch_time) ? nlohmann::json(nullptr) : nlohmann::json(switch_time)}};
+  j["faults"] = fault_specs;
+  return j;
 }
 
 adastab::plants::DrillStringScenario<double> make_scenario(const std::string& name, const Settings& s) {
@@ -354,6 +356,7 @@ RunResult run(const std::string& scenario, const std::string& controller, const 
   const auto weights = plant.metric_weights();
 
   adastab::simulate::LoopOptions<double> o;
+  o.faults = s.faults;
   o.sample_time = s.h;
   o.end_time = plant.duration();
   o.disturbance_hold = adastab::simulate::DisturbanceHold::ZeroOrder;
@@ -419,6 +422,7 @@ Run to_run(const RunResult& r) {
   out.metrics = r.metrics;
   out.status = r.status;
   out.fallback_rates = fallback_rates(r.sim.diagnostics.fallback_shares());
+  add_fault_metrics(out.metrics, r.sim);
   return out;
 }
 
@@ -432,7 +436,7 @@ void write_csv(const std::string& path, const RunResult& r, int stride) {
   for (const auto& n : r.disturbance_names) f << ",T_eps_" << n;
   for (const auto& n : r.disturbance_names) f << ",noise_" << n;
   f << ",J_x,E_u,fallback,saturated";
-  write_diagnostics_header(f, r.sim.diagnostics);
+  write_diagnostics_header(f, r.sim);
   f << "\n";
   f << std::setprecision(10);
   const auto t = rec.time();
@@ -448,7 +452,7 @@ void write_csv(const std::string& path, const RunResult& r, int stride) {
     for (Eigen::Index j = 0; j < W.cols(); ++j) f << "," << W(k, j);
     f << "," << rec.state_cost()(k) << "," << rec.input_cost()(k) << "," << rec.fallback()(k);
     f << "," << (k < r.saturated.size() ? r.saturated(k) : 0.0);
-    write_diagnostics_row(f, r.sim.diagnostics, k);
+    write_diagnostics_row(f, r.sim, k);
     f << "\n";
   }
   out.commit();

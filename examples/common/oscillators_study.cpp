@@ -59,11 +59,13 @@ adastab::plants::OscillatorParameters<double> Settings::plant_parameters() const
 }
 
 nlohmann::json Settings::to_json() const {
-  return {{"h", h},           {"N", measurements},       {"dt", dt()},
+  nlohmann::json j = {{"h", h},           {"N", measurements},       {"dt", dt()},
           {"sample_time", sample_time()}, {"Ts", Ts},    {"T_end", T_end},
           {"k3", k3},         {"k3_damaged", k3_damaged}, {"eps_stop", eps_stop},
           {"eps_start", eps_start}, {"restart", held_restart ? "held" : "initial"},
           {"reset_state", reset_state}, {"divergence_threshold", divergence_threshold}};
+  j["faults"] = fault_specs;
+  return j;
 }
 
 double relative_error(const RowVec& K, const Mat& Kref) {
@@ -106,6 +108,7 @@ RunResult run(const std::string& controller, const Settings& s) {
   }
 
   sim::LoopOptions<double> lo;
+  lo.faults = s.faults;
   lo.sample_time = s.sample_time();
   lo.end_time = s.T_end;
   lo.Q = plant_model.Q();
@@ -221,6 +224,7 @@ Run to_run(const RunResult& r) {
   out.controller = r.controller;
   out.status = r.status;
   out.fallback_rates = fallback_rates(r.sim.diagnostics.fallback_shares());
+  add_fault_metrics(out.metrics, r.sim);
   auto& m = out.metrics;
   m["J_before"] = r.J_before;
   m["J_after"] = r.J_after;
@@ -251,7 +255,7 @@ void write_csv(const std::string& path, const RunResult& r, int stride) {
   std::ostream& f = out.stream();
   const auto& rec = r.sim.record;
   f << "t,q1,q2,v1,v2,u,k3,J,J_x,E_u,K1,K2,K3,K4,fallback";
-  write_diagnostics_header(f, r.sim.diagnostics);
+  write_diagnostics_header(f, r.sim);
   f << '\n';
   f << std::setprecision(10);
   for (Eigen::Index k = 0; k < rec.size(); ++k) {
@@ -262,7 +266,7 @@ void write_csv(const std::string& path, const RunResult& r, int stride) {
     f << ',' << rec.inputs()(k, 0) << ',' << r.stiffness(k) << ',' << Jx + Eu << ',' << Jx << ',' << Eu;
     for (int i = 0; i < 4; ++i) f << ',' << r.gain_history(k, i);
     f << ',' << rec.fallback()(k);
-    write_diagnostics_row(f, r.sim.diagnostics, k);
+    write_diagnostics_row(f, r.sim, k);
     f << '\n';
   }
   out.commit();

@@ -79,6 +79,11 @@ struct Settings {
 
   adastab::plants::OscillatorParameters<double> plant_parameters() const;
 
+  /// --fault: the specifications as given and the schedule parsed from them
+  /// (docs/faults.md); every run of the study injects them.
+  std::vector<std::string> fault_specs;
+  adastab::simulate::FaultSchedule<double> faults;
+
   nlohmann::json to_json() const;
 };
 

@@ -24,6 +24,8 @@
 #include <nlohmann/json.hpp>
 
 #include "adastab/simulate/diagnostics_record.hpp"
+#include "adastab/simulate/faults.hpp"
+#include "adastab/simulate/loop.hpp"
 
 namespace adastab_examples {
 
@@ -64,6 +66,27 @@ std::map<std::string, double> fallback_rates(const adastab::simulate::FallbackSh
 /// (a run stopped before its first row) write the values of no model.
 void write_diagnostics_header(std::ostream& os, const adastab::simulate::DiagnosticsRecord<double>& d);
 void write_diagnostics_row(std::ostream& os, const adastab::simulate::DiagnosticsRecord<double>& d, Eigen::Index k);
+/// The same columns followed by the fault columns ",faults,deadline_missed"
+/// (the mask of the --fault entries active at t_k: bit i the i-th sensor
+/// fault given, bit n_s + j the j-th actuator fault; 1 when the plant kept
+/// the previous control), from a simulation.
+void write_diagnostics_header(std::ostream& os, const adastab::simulate::SimulationResult<double>& r);
+void write_diagnostics_row(std::ostream& os, const adastab::simulate::SimulationResult<double>& r, Eigen::Index k);
+
+/// One --fault specification added to `into` (docs/faults.md):
+///   sensor:<x|y|d><j>:<nan|stuck|bias=V|drift=V|noise=V>@<t0>[..<t1>]
+///   actuator:u<j>:<loss|stuck[=V]|gain=V|limit=V>@<t0>[..<t1>]
+///   deadline:miss=<p>[/<k>]     deadline:jitter=<f>
+/// x, y, d: the state, output and disturbance measurements the controller
+/// reads; channels count from 1; times in s, t1 exclusive (none: to the end).
+/// @throws UsageError naming the specification and the token at fault.
+void parse_fault(const std::string& spec, adastab::simulate::FaultSchedule<double>& into);
+adastab::simulate::FaultSchedule<double> parse_faults(const std::vector<std::string>& specs);
+/// The --fault help text of every study binary.
+const char* fault_option_help();
+/// Metrics of a run's faults, written when a fault acted: "fault_rows" (rows
+/// with any entry active), "missed_deadlines" and "jittered_updates".
+void add_fault_metrics(std::map<std::string, double>& m, const adastab::simulate::SimulationResult<double>& r);
 
 /// An output file written under a temporary name (`path` + ".tmp", in the
 /// same folder) and renamed onto `path` by commit(), so that a failed or

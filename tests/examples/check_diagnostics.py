@@ -9,7 +9,8 @@ Properties checked, each from its definition rather than from a stored value:
   * every run with controller updates has fallback_rates with "any" and every
     FallbackReason key, each in [0, 1]; the reason shares sum to 1 and
     any = 1 - none;
-  * every time-series CSV ends with the diagnostics columns; codes are
+  * every time-series CSV ends with the diagnostics columns and the fault
+    columns (0 in a run without --fault); codes are
     integers 0..10; ar_order is the sum of the per-channel orders, and every
     channel order is 0 while ar_order is 0; rho_z >= 0; a discrete AR row on
     its nominal law has alpha = 1 when rho_z < beta and 0 < alpha <= beta /
@@ -30,7 +31,7 @@ import sys
 KEYS = ["none", "identification_not_ready", "no_disturbance_model", "solver_failed", "non_finite_input",
         "non_finite_disturbance", "non_finite_control", "excitation_too_low", "assumption_violated",
         "destabilising_gain", "alpha_below_minimum"]
-TAIL = ["rho_z", "rho_cl", "alpha", "fallback_reason"]
+TAIL = ["rho_z", "rho_cl", "alpha", "fallback_reason", "faults", "deadline_missed"]
 AR = ("ar_lqr_infinite", "ar_lqr_finite")
 
 
@@ -82,9 +83,12 @@ def main(argv):
         start = col["ar_order"]
         channels = [n for n in header[start + 1:] if n.startswith("ar_order_")]
         if header[start + 1 + len(channels):] != TAIL:
-            fails.append("%s: diagnostics columns %s are not last" % (base, header[start:]))
+            fails.append("%s: diagnostics and fault columns %s are not last" % (base, header[start:]))
             continue
         controller = match[0][1] if match else ""
+        if not settings.get("faults"):  # no --fault: the fault columns are 0 throughout
+            if any(row[col["faults"]] != 0 or row[col["deadline_missed"]] != 0 for row in rows):
+                fails.append("%s: fault columns not 0 in a run without --fault" % base)
         for k, row in enumerate(rows):
             code = row[col["fallback_reason"]]
             if code != int(code) or not 0 <= code < len(KEYS):

@@ -222,7 +222,7 @@ TEST(DrillStringExample, CsvAndJsonCarryTheDocumentedColumnsAndNames) {
   std::getline(f, header);
   EXPECT_EQ(header,
             "t,eps_phi0,eps_phi1,eps_phi2,eps_phi3,eps_w0,eps_w1,eps_w2,eps_w3,eps_TD,u_eps,u,T_eps_T2,T_eps_T1,"
-            "noise_T2,noise_T1,J_x,E_u,fallback,saturated,ar_order,ar_order_1,ar_order_2,rho_z,rho_cl,alpha,fallback_reason");
+            "noise_T2,noise_T1,J_x,E_u,fallback,saturated,ar_order,ar_order_1,ar_order_2,rho_z,rho_cl,alpha,fallback_reason,faults,deadline_missed");
   long rows = 0;
   while (std::getline(f, line)) ++rows;
   EXPECT_EQ(rows, r.sim.record.size());

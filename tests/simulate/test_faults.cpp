@@ -169,6 +169,24 @@ TEST(Faults, ActuatorFaultsActOnWhatThePlantReceives) {
   EXPECT_EQ(res.faults.rows_with(3), 5);  // t = 1.5 .. 1.9 (the last row, t = 2, has no update)
 }
 
+// Stuck without a value (NaN) holds the command the plant received just before the onset.
+TEST(Faults, AnActuatorStuckWithoutAValueHoldsTheLastCommand) {
+  LinearPlant<double> plant(Mat::Constant(1, 1, -1.0), Mat::Constant(1, 1, 1.0));
+  double k = 0;
+  FunctionController<double> c(1, 1, [&k](const ControllerInput<double>&, Eigen::Ref<Vec> u) { u(0) = ++k; }, 0, 0, 0,
+                               "Counter");
+  auto o = opts(0.1, 2.0);
+  o.faults.actuators = {ActuatorFault<double>{0, ActuatorFaultKind::Stuck, 0.5, 1.2, std::nan("")}};
+  SampledDataLoop<double> loop(plant, c, o);
+  const auto res = loop.run();
+  ASSERT_TRUE(res.completed()) << res.message;
+  const auto U = res.record.inputs();
+  for (Eigen::Index i = 0; i + 1 < res.record.size(); ++i) {
+    const bool stuck = i >= 5 && i < 12;  // t = 0.5 .. 1.1
+    EXPECT_EQ(U(i, 0), stuck ? 5.0 : double(i + 1)) << i;  // 5: the command at t = 0.4
+  }
+}
+
 // u_k = k + 1 (the update count): a missed deadline shows as a repeated value.
 TEST(Faults, MissedDeadlinesHoldThePreviousCommandAtTheStatedRate) {
   LinearPlant<double> plant(Mat::Constant(1, 1, -1.0), Mat::Constant(1, 1, 1.0));
@@ -250,8 +268,15 @@ TEST(Faults, BadSchedulesNameTheEntryAndTheCondition) {
   auto s = o;
   s.faults.sensors = {SensorFault<double>{SensorSignal::State, 3, SensorFaultKind::Dropout, 0.0, 1.0, 0.0}};
   expect(s, "options.faults.sensors[0].channel");
-  s.faults.sensors = {SensorFault<double>{SensorSignal::Measurement, 0, SensorFaultKind::Dropout, 0.0, 1.0, 0.0}};
-  expect(s, "options.faults.sensors[0].channel");  // the controller reads no outputs
+  {
+    // A signal the controller does not read at all: the fault never acts (no error).
+    auto q = o;
+    q.faults.sensors = {SensorFault<double>{SensorSignal::Measurement, 4, SensorFaultKind::Dropout, 0.0, 1.0, 0.0}};
+    SampledDataLoop<double> loop(plant, c, q);
+    const auto res = loop.run();
+    ASSERT_TRUE(res.completed()) << res.message;
+    EXPECT_EQ(res.faults.rows_with(0), 0);
+  }
   s.faults.sensors = {SensorFault<double>{SensorSignal::State, 0, SensorFaultKind::NoiseBurst, 0.0, 1.0, -1.0}};
   expect(s, "options.faults.sensors[0].value");
   auto t = o;

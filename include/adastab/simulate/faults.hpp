@@ -20,7 +20,8 @@
 // loop's actuator limits, on one input channel; active when t_k is in
 // [start, end):
 //   Loss          u_j = 0 (no force)
-//   Stuck         u_j = value
+//   Stuck         u_j = value; value NaN: the command the plant received at
+//                 the last sample before `start` (the first command if none)
 //   GainLoss      u_j = value * u_j, value in [0, 1] the remaining fraction
 //   ReducedLimit  u_j clipped to [-value, value], value >= 0
 // The record's control columns hold the control the plant received.
@@ -39,10 +40,16 @@
 // active (bit i: sensor fault i; bit sensors.size() + j: actuator fault j),
 // whether the deadline was missed and the jitter applied.
 //
+// A sensor fault on a signal the controller does not read at all (a state
+// feedback has no output measurement) never acts, so that one schedule can
+// serve a study's every controller; a channel beyond the signal's size of a
+// controller that reads it is an error.
+//
 // Preconditions (checked by the loop's constructor and run(), names
 // "options.faults.sensors[i].channel" etc.): channel inside the signal's size
-// (checked at run(), when the sizes are known); start < end; start finite;
-// value finite; GainLoss value in [0, 1]; ReducedLimit and NoiseBurst value
+// when the controller reads that signal (checked at run(), when the sizes are
+// known); start < end; start finite;
+// value finite (NaN allowed for an actuator's Stuck); GainLoss value in [0, 1]; ReducedLimit and NoiseBurst value
 // >= 0; at most 64 sensor and actuator entries in all;
 // missed_deadline_probability in [0, 1]; hold_samples >= 1; jitter_fraction
 // in [0, 1). @throws adastab::InvalidArgument, adastab::DimensionError.
@@ -77,7 +84,7 @@ struct ActuatorFault {
   ActuatorFaultKind kind = ActuatorFaultKind::Loss;
   Scalar start = Scalar(0);
   Scalar end = std::numeric_limits<Scalar>::infinity();
-  Scalar value = Scalar(0);  ///< stuck value, remaining gain, limit (by kind)
+  Scalar value = Scalar(0);  ///< stuck value (NaN: hold the last command), remaining gain, limit (by kind)
   bool active(Scalar t) const noexcept { return t >= start && t < end; }
 };
 

@@ -247,7 +247,7 @@ class SampledDataLoop {
   void validate_faults() const;
   void check_fault_channels() const;
   std::uint64_t apply_sensor_faults(Scalar t, Packet& p);
-  std::uint64_t apply_actuator_faults(Scalar t, Vector& u) const;
+  std::uint64_t apply_actuator_faults(Scalar t, Vector& u);
 
   Plant<Scalar>& plant_;
   AdaptiveController<Scalar>& controller_;
@@ -268,8 +268,8 @@ class SampledDataLoop {
   // Faults: the value each Stuck sensor fault holds, the timing generator,
   // the samples left of a missed deadline, the last command that reached the
   // plant before actuator faults, the new control during a jittered span.
-  Vector stuck_;
-  std::vector<unsigned char> stuck_set_;
+  Vector stuck_, act_stuck_;
+  std::vector<unsigned char> stuck_set_, act_stuck_set_;
   std::mt19937_64 fault_rng_;
   std::normal_distribution<double> fault_normal_{0.0, 1.0};
   std::uniform_real_distribution<double> fault_uniform_{0.0, 1.0};

@@ -362,6 +362,8 @@ void SampledDataLoop<Scalar>::setup() {
   normal_.reset();
   stuck_ = Vector::Zero(static_cast<Eigen::Index>(opt_.faults.sensors.size()));
   stuck_set_.assign(opt_.faults.sensors.size(), 0);
+  act_stuck_ = Vector::Zero(static_cast<Eigen::Index>(opt_.faults.actuators.size()));
+  act_stuck_set_.assign(opt_.faults.actuators.size(), 0);
   fault_rng_.seed(opt_.faults.timing.seed);
   fault_normal_.reset();
   fault_uniform_.reset();
@@ -481,10 +483,11 @@ void SampledDataLoop<Scalar>::validate_faults() const {
   const auto& f = opt_.faults;
   if (f.sensors.size() + f.actuators.size() > 64)
     throw InvalidArgument("options.faults", "at most 64 sensor and actuator faults (the record's mask has 64 bits)");
-  auto window = [](const std::string& name, Scalar start, Scalar end, Scalar value) {
+  auto window = [](const std::string& name, Scalar start, Scalar end, Scalar value, bool nan_ok = false) {
     if (!std::isfinite(static_cast<double>(start))) throw InvalidArgument(name + ".start", "must be finite");
     if (!(end > start)) throw InvalidArgument(name + ".end", "must be > start (+inf: to the end of the run)");
-    if (!std::isfinite(static_cast<double>(value))) throw InvalidArgument(name + ".value", "must be finite");
+    if (!std::isfinite(static_cast<double>(value)) && !(nan_ok && std::isnan(static_cast<double>(value))))
+      throw InvalidArgument(name + ".value", nan_ok ? "must be finite or NaN (hold the last command)" : "must be finite");
   };
   for (std::size_t i = 0; i < f.sensors.size(); ++i) {
     const auto& s = f.sensors[i];
@@ -497,7 +500,7 @@ void SampledDataLoop<Scalar>::validate_faults() const {
   for (std::size_t j = 0; j < f.actuators.size(); ++j) {
     const auto& a = f.actuators[j];
     const std::string name = "options.faults.actuators[" + std::to_string(j) + "]";
-    window(name, a.start, a.end, a.value);
+    window(name, a.start, a.end, a.value, a.kind == ActuatorFaultKind::Stuck);
     if (!(a.channel >= 0 && a.channel < plant_.input_size()))
       throw DimensionError(name + ".channel", "must be in [0, " + std::to_string(plant_.input_size()) +
                                                   "), the plant's inputs");
@@ -522,7 +525,7 @@ void SampledDataLoop<Scalar>::check_fault_channels() const {
     const Eigen::Index size = s.signal == SensorSignal::State ? p.x.size()
                               : s.signal == SensorSignal::Measurement ? p.y.size()
                                                                       : p.d.size();
-    if (s.channel >= size)
+    if (size > 0 && s.channel >= size)  // a controller that reads none of the signal: the fault cannot act
       throw DimensionError("options.faults.sensors[" + std::to_string(i) + "].channel",
                            "must be < " + std::to_string(size) + ", the channels the controller '" +
                                controller_.name() + "' reads of that signal");
@@ -535,6 +538,7 @@ std::uint64_t SampledDataLoop<Scalar>::apply_sensor_faults(Scalar t, Packet& p) 
   for (std::size_t i = 0; i < opt_.faults.sensors.size(); ++i) {
     const auto& f = opt_.faults.sensors[i];
     Vector& v = f.signal == SensorSignal::State ? p.x : f.signal == SensorSignal::Measurement ? p.y : p.d;
+    if (v.size() == 0) continue;
     Scalar& c = v(f.channel);
     if (!f.active(t)) {
       if (t < f.start) stuck_(static_cast<Eigen::Index>(i)) = c, stuck_set_[i] = 1;  // the last clean reading
@@ -556,17 +560,28 @@ std::uint64_t SampledDataLoop<Scalar>::apply_sensor_faults(Scalar t, Packet& p) 
 }
 
 template <typename Scalar>
-std::uint64_t SampledDataLoop<Scalar>::apply_actuator_faults(Scalar t, Vector& u) const {
+std::uint64_t SampledDataLoop<Scalar>::apply_actuator_faults(Scalar t, Vector& u) {
   std::uint64_t mask = 0;
   const std::size_t ns = opt_.faults.sensors.size();
   for (std::size_t j = 0; j < opt_.faults.actuators.size(); ++j) {
     const auto& f = opt_.faults.actuators[j];
-    if (!f.active(t)) continue;
-    mask |= std::uint64_t(1) << (ns + j);
     Scalar& c = u(f.channel);
+    const auto jj = static_cast<Eigen::Index>(j);
+    if (!f.active(t)) {
+      if (t < f.start) act_stuck_(jj) = c, act_stuck_set_[j] = 1;  // the last command before the fault
+      continue;
+    }
+    mask |= std::uint64_t(1) << (ns + j);
     switch (f.kind) {
       case ActuatorFaultKind::Loss: c = Scalar(0); break;
-      case ActuatorFaultKind::Stuck: c = f.value; break;
+      case ActuatorFaultKind::Stuck:
+        if (std::isnan(static_cast<double>(f.value))) {
+          if (!act_stuck_set_[j]) act_stuck_(jj) = c, act_stuck_set_[j] = 1;
+          c = act_stuck_(jj);
+        } else {
+          c = f.value;
+        }
+        break;
       case ActuatorFaultKind::GainLoss: c *= f.value; break;
       case ActuatorFaultKind::ReducedLimit: c = std::min(std::max(c, -f.value), f.value); break;
     }
