@@ -88,6 +88,24 @@ if(TARGET building20)
     PASS_REGULAR_EXPRESSION "lowest J_x\\(T\\) among ar_lqr_infinite, lqg, hinf: ar_lqr_infinite")
   adastab_example_diagnostics_test(building20 ${_adastab_example_out}/building20.json
                                    ${_adastab_example_out}/building20 building20_)
+  # Faults of every kind on a short run (docs/reliability.md): the run completes
+  # and every control is finite (check_diagnostics.py).
+  add_test(NAME example_building20_faults_quick
+           COMMAND building20 --quick --no-progress --effort-match thesis --controller ar_lqr_infinite,lqg,hinf
+                   --fault sensor:y10:nan@1..2 --fault sensor:y3:stuck@2 --fault sensor:d1:bias=0.05@3
+                   --fault sensor:y7:drift=0.01@1 --fault sensor:y12:noise=0.1@0.5..4
+                   --fault actuator:u3:stuck@2 --fault actuator:u5:loss@1 --fault actuator:u7:gain=0.5@0
+                   --fault actuator:u9:limit=0.001@0 --fault deadline:miss=0.1/2 --fault deadline:jitter=0.5
+                   --out ${_adastab_example_out}/building20_faults --json ${_adastab_example_out}/building20_faults.json)
+  set_tests_properties(example_building20_faults_quick PROPERTIES TIMEOUT 180 LABELS example
+                       FIXTURES_SETUP building20_faults_files)
+  if(ADASTAB_PYTHON3)
+    add_test(NAME example_building20_faults_checked
+             COMMAND ${ADASTAB_PYTHON3} ${PROJECT_SOURCE_DIR}/tests/examples/check_diagnostics.py
+                     ${_adastab_example_out}/building20_faults.json ${_adastab_example_out}/building20_faults building20_)
+    set_tests_properties(example_building20_faults_checked PROPERTIES TIMEOUT 60 LABELS example
+                         FIXTURES_REQUIRED building20_faults_files)
+  endif()
   set(_b20 $<TARGET_FILE:building20>)
   adastab_example_exit_test(example_building20_bad_h 2 ${_b20} --h 0)
   adastab_example_exit_test(example_building20_bad_S 2 ${_b20} --S 5)

@@ -20,12 +20,16 @@ Properties checked, each from its definition rather than from a stored value:
     has no update) equal the JSON's fallback_rates, for files written with
     stride 1;
   * an AR controller's first rows are "identification not ready" with no
-    model, and its first model appears within one sample of S_min.
+    model, and its first model appears within one sample of S_min;
+  * every control column (u, u1.., u_eps) is finite at every row, faults
+    or not.
 Exit status 0 when all hold, 1 with the failures listed otherwise."""
 import csv
 import glob
 import json
+import math
 import os
+import re
 import sys
 
 KEYS = ["none", "identification_not_ready", "no_disturbance_model", "solver_failed", "non_finite_input",
@@ -86,6 +90,13 @@ def main(argv):
             fails.append("%s: diagnostics and fault columns %s are not last" % (base, header[start:]))
             continue
         controller = match[0][1] if match else ""
+        # The controller never returns NaN, whatever the faults: every control column is finite.
+        ucols = [i for i, n in enumerate(header) if re.fullmatch(r"u(\d+|_eps)?", n)]
+        for k, row in enumerate(rows):
+            bad = [header[i] for i in ucols if not math.isfinite(row[i])]
+            if bad:
+                fails.append("%s row %d: control %s not finite" % (base, k, bad))
+                break
         if not settings.get("faults"):  # no --fault: the fault columns are 0 throughout
             if any(row[col["faults"]] != 0 or row[col["deadline_missed"]] != 0 for row in rows):
                 fails.append("%s: fault columns not 0 in a run without --fault" % base)
