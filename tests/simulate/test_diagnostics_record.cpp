@@ -18,6 +18,7 @@
 #include "adastab/control/ar_lqr_infinite.hpp"
 #include "adastab/simulate/linear_plant.hpp"
 #include "adastab/simulate/loop.hpp"
+#include "support/loop_options.hpp"
 
 namespace {
 using adastab::FallbackReason;
@@ -60,19 +61,12 @@ class ScriptedController final : public adastab::AdaptiveController<double> {
   long long k_ = 0;
 };
 
-LoopOptions<double> options(double h, double T) {
-  LoopOptions<double> o;
-  o.sample_time = h;
-  o.end_time = T;
-  o.show_progress = false;
-  return o;
-}
 
 TEST(DiagnosticsRecord, RowsAndSharesFollowTheControllersUpdates) {
   LinearPlant<double> plant(Mat::Constant(1, 1, -1.0), Mat::Constant(1, 1, 1.0));
   plant.set_state(Vec::Ones(1));
   ScriptedController c;
-  SampledDataLoop<double> loop(plant, c, options(0.1, 10.0));
+  SampledDataLoop<double> loop(plant, c, adastab::test::loop_options(0.1, 10.0));
   const auto res = loop.run();
   ASSERT_TRUE(res.completed()) << res.message;
   const auto& d = res.diagnostics;
@@ -127,7 +121,7 @@ TEST(DiagnosticsRecord, ArLqrUnderASineReportsTheUnitRadiusAndTheExactShift) {
   opt.alpha_policy = adastab::control::AlphaPolicy::Exact;
   adastab::control::ArLqrInfinite<double> c(A, B, Bz, h, Mat::Identity(2, 2), Mat::Identity(1, 1), opt);
   LinearPlant<double> plant(A, B, Bz);
-  SampledDataLoop<double> loop(plant, c, options(h, 10.0));
+  SampledDataLoop<double> loop(plant, c, adastab::test::loop_options(h, 10.0));
   loop.set_disturbance([](double t, Eigen::Ref<Vec> z) { z(0) = std::sin(2 * t); });
   const auto res = loop.run();
   ASSERT_TRUE(res.completed()) << res.message;

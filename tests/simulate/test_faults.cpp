@@ -15,6 +15,7 @@
 #include "adastab/simulate/function_controller.hpp"
 #include "adastab/simulate/linear_plant.hpp"
 #include "adastab/simulate/loop.hpp"
+#include "support/loop_options.hpp"
 
 namespace {
 using adastab::ControllerInput;
@@ -30,13 +31,6 @@ using adastab::simulate::SensorSignal;
 using Mat = Eigen::MatrixXd;
 using Vec = Eigen::VectorXd;
 
-LoopOptions<double> opts(double h, double T) {
-  LoopOptions<double> o;
-  o.sample_time = h;
-  o.end_time = T;
-  o.show_progress = false;
-  return o;
-}
 
 // Records what it receives at every update, whichever law the base class
 // picks (a NaN disturbance sample takes the state-feedback fallback).
@@ -72,7 +66,7 @@ struct Rig {
 
 TEST(Faults, SensorFaultsReplaceTheCleanReadingAsSpecified) {
   const double h = 0.1;
-  auto o = opts(h, 3.0);
+  auto o = adastab::test::loop_options(h, 3.0);
   // Channel 0 of the state: bias on [0.5, 1), drift from 2; of the disturbance: stuck from 1, dropout on [2.5, 2.8).
   SensorFault<double> bias{SensorSignal::State, 0, SensorFaultKind::Bias, 0.5, 1.0, 0.25};
   SensorFault<double> drift{SensorSignal::State, 0, SensorFaultKind::Drift, 2.0, 1e300, 3.0};
@@ -117,7 +111,7 @@ TEST(Faults, SensorFaultsReplaceTheCleanReadingAsSpecified) {
 }
 
 TEST(Faults, NoiseBurstHasTheStatedStandardDeviation) {
-  auto o = opts(0.01, 40.0);
+  auto o = adastab::test::loop_options(0.01, 40.0);
   o.faults.sensors = {SensorFault<double>{SensorSignal::State, 0, SensorFaultKind::NoiseBurst, 10.0, 30.0, 0.2}};
   Rig r;
   SampledDataLoop<double> loop(r.plant, r.ctrl, o);
@@ -145,7 +139,7 @@ TEST(Faults, ActuatorFaultsActOnWhatThePlantReceives) {
   LinearPlant<double> plant(Mat::Identity(2, 2) * -1.0, Mat::Identity(2, 2));
   FunctionController<double> c(2, 2, [](const ControllerInput<double>&, Eigen::Ref<Vec> u) { u << 2.0, -3.0; }, 0, 0, 0,
                                "Constant");
-  auto o = opts(0.1, 2.0);
+  auto o = adastab::test::loop_options(0.1, 2.0);
   o.faults.actuators = {ActuatorFault<double>{0, ActuatorFaultKind::GainLoss, 0.2, 0.6, 0.25},
                         ActuatorFault<double>{0, ActuatorFaultKind::Stuck, 0.6, 1.0, 7.0},
                         ActuatorFault<double>{1, ActuatorFaultKind::ReducedLimit, 1.0, 1.5, 1.0},
@@ -175,7 +169,7 @@ TEST(Faults, AnActuatorStuckWithoutAValueHoldsTheLastCommand) {
   double k = 0;
   FunctionController<double> c(1, 1, [&k](const ControllerInput<double>&, Eigen::Ref<Vec> u) { u(0) = ++k; }, 0, 0, 0,
                                "Counter");
-  auto o = opts(0.1, 2.0);
+  auto o = adastab::test::loop_options(0.1, 2.0);
   o.faults.actuators = {ActuatorFault<double>{0, ActuatorFaultKind::Stuck, 0.5, 1.2, std::nan("")}};
   SampledDataLoop<double> loop(plant, c, o);
   const auto res = loop.run();
@@ -193,7 +187,7 @@ TEST(Faults, MissedDeadlinesHoldThePreviousCommandAtTheStatedRate) {
   double k = 0;
   FunctionController<double> c(1, 1, [&k](const ControllerInput<double>&, Eigen::Ref<Vec> u) { u(0) = ++k; }, 0, 0, 0,
                                "Counter");
-  auto o = opts(0.01, 100.0);
+  auto o = adastab::test::loop_options(0.01, 100.0);
   o.faults.timing.missed_deadline_probability = 0.1;
   o.faults.timing.hold_samples = 3;
   SampledDataLoop<double> loop(plant, c, o);
@@ -226,7 +220,7 @@ TEST(Faults, JitterDelaysTheNewControlAsTheIntegratorsClosedFormSays) {
   FunctionController<double> c(1, 1, [&k](const ControllerInput<double>&, Eigen::Ref<Vec> u) { u(0) = ++k; }, 0, 0, 0,
                                "Counter");
   const double h = 0.1;
-  auto o = opts(h, 5.0);
+  auto o = adastab::test::loop_options(h, 5.0);
   o.faults.timing.jitter_fraction = 0.5;
   SampledDataLoop<double> loop(plant, c, o);
   const auto res = loop.run();
@@ -257,7 +251,7 @@ TEST(Faults, BadSchedulesNameTheEntryAndTheCondition) {
       EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
     }
   };
-  auto o = opts(0.1, 1.0);
+  auto o = adastab::test::loop_options(0.1, 1.0);
   auto a = o;
   a.faults.actuators = {ActuatorFault<double>{1, ActuatorFaultKind::Loss, 0.0, 1.0, 0.0}};
   expect(a, "options.faults.actuators[0].channel");

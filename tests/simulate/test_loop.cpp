@@ -11,6 +11,7 @@
 #include "support/allocation_counter.hpp"  // counts every allocation of the process
 
 #include "adastab/simulate/loop.hpp"
+#include "support/loop_options.hpp"
 
 #include <gtest/gtest.h>
 
@@ -42,13 +43,6 @@ using CRef = Eigen::Ref<const Vec>;
 using Ctrl = FunctionController<double>;
 using Input = ControllerInput<double>;
 
-LoopOptions<double> options(double h, double T) {
-  LoopOptions<double> o;
-  o.sample_time = h;
-  o.end_time = T;
-  o.show_progress = false;
-  return o;
-}
 
 Mat scalar(double v) { return Mat::Constant(1, 1, v); }
 
@@ -68,7 +62,7 @@ TEST(Loop, LqrGainReproducesTheDiscreteClosedLoopAndItsExactCost) {
   const Vec x0 = adastab::test::random_gaussian<double>(4, 1, rng);
   plant.set_state(x0);
   Ctrl lqr = Ctrl::state_feedback(K);
-  auto o = options(h, T);
+  auto o = adastab::test::loop_options(h, T);
   o.Q = Q;
   o.R = R;
   const auto res = SampledDataLoop<double>(plant, lqr, o).run();
@@ -127,7 +121,7 @@ TEST(Loop, SensorDelayShiftsTheMeasurementAndItsRunningCostByOneSample) {
     plant.set_state((Vec(2) << 1, 0).finished());
     Recording got;
     Ctrl c = recording_controller(got, 2, 1, 3.0);
-    auto o = options(0.1, 3.0);
+    auto o = adastab::test::loop_options(0.1, 3.0);
     o.sensor_delay = delay;
     const auto res = SampledDataLoop<double>(plant, c, o).run();
     ASSERT_TRUE(res.completed());
@@ -155,7 +149,7 @@ TEST(Loop, SeededGaussianNoiseOnStateOutputAndDisturbance) {
   auto run = [&](std::uint64_t seed, Recording& got) {
     plant.set_state(Vec::Zero(1));
     Ctrl c = recording_controller(got, 1, 1, 0.0, 1, 0, 2);
-    auto o = options(0.01, 50.0);
+    auto o = adastab::test::loop_options(0.01, 50.0);
     o.state_noise_std = Vec::Constant(1, 0.1);
     o.output_noise_std = (Vec(2) << 0.5, 2.0).finished();
     o.disturbance_noise_std = Vec::Constant(1, 3.0);
@@ -196,7 +190,7 @@ TEST(Loop, SeededGaussianNoiseOnStateOutputAndDisturbance) {
 TEST(Loop, ActuatorSaturationClipsTheHeldControl) {
   LinearPlant<double> plant(scalar(0), scalar(1));  // x' = u
   Ctrl c(0, 1, [](const Input&, Eigen::Ref<Vec> u) { u(0) = 1e6; });
-  auto o = options(0.1, 1.0);
+  auto o = adastab::test::loop_options(0.1, 1.0);
   o.u_min = Vec::Constant(1, -2.0);
   o.u_max = Vec::Constant(1, 2.0);
   const auto res = SampledDataLoop<double>(plant, c, o).run();
@@ -219,7 +213,7 @@ TEST(Loop, SensorsFeedTheControllerAndOutputsUseTheHeldControl) {
            u(0) = 0.5 + in.time;
          },
          1, 2, 1);
-  auto o = options(0.1, 1.0);
+  auto o = adastab::test::loop_options(0.1, 1.0);
   o.initial_control = Vec::Constant(1, 7.0);
   SampledDataLoop<double> loop(plant, c, o);
   loop.set_disturbance([](double t, Eigen::Ref<Vec> z) { z(0) = std::sin(t); })
@@ -245,7 +239,7 @@ TEST(Loop, FirstOrderHoldIsExactForARampAndZeroOrderHoldIsNot) {
   for (const auto hold : {DisturbanceHold::FirstOrder, DisturbanceHold::ZeroOrder}) {
     LinearPlant<double> plant(scalar(-1), Mat::Zero(1, 1), scalar(1));
     Ctrl c(0, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); });
-    auto o = options(0.25, 5.0);
+    auto o = adastab::test::loop_options(0.25, 5.0);
     o.disturbance_hold = hold;
     SampledDataLoop<double> loop(plant, c, o);
     loop.set_disturbance([](double t, Eigen::Ref<Vec> z) { z(0) = t; });
@@ -267,7 +261,7 @@ TEST(Loop, ParameterChangeTakesEffectExactlyAtTs) {
     LinearPlant<double> plant(scalar(-1), Mat::Zero(1, 1));
     plant.set_state(Vec::Constant(1, 2.0));
     Ctrl c(0, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); });
-    SampledDataLoop<double> loop(plant, c, options(0.1, 2.0));
+    SampledDataLoop<double> loop(plant, c, adastab::test::loop_options(0.1, 2.0));
     loop.add_parameter_change(Ts, [](Plant<double>& p) { static_cast<LinearPlant<double>&>(p).set_A(scalar(-3)); },
                               "stiffness loss");
     const auto res = loop.run();
@@ -298,7 +292,7 @@ TEST(Loop, StateResetTakesEffectExactlyAtTs) {
     LinearPlant<double> plant(A, Mat::Zero(2, 1));
     plant.set_state(x0);
     Ctrl c(0, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); });
-    SampledDataLoop<double> loop(plant, c, options(0.1, 4.0));
+    SampledDataLoop<double> loop(plant, c, adastab::test::loop_options(0.1, 4.0));
     loop.add_state_reset(2.0, x0);
     const auto res = loop.run();
     ASSERT_TRUE(res.completed());
@@ -316,7 +310,7 @@ TEST(Loop, StateResetTakesEffectExactlyAtTs) {
     LinearPlant<double> plant(A, Mat::Zero(2, 1));
     plant.set_state(x0);
     Ctrl c(0, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); });
-    SampledDataLoop<double> loop(plant, c, options(0.1, 4.0));
+    SampledDataLoop<double> loop(plant, c, adastab::test::loop_options(0.1, 4.0));
     loop.add_state_reset(2.05, x0);
     const auto res = loop.run();
     const Mat E = (0.05 * A).exp();
@@ -328,7 +322,7 @@ TEST(Loop, EventsAddedOutOfOrderApplyInTimeOrder) {
   LinearPlant<double> plant(scalar(-1), Mat::Zero(1, 1));
   plant.set_state(Vec::Ones(1));
   Ctrl c(0, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); });
-  SampledDataLoop<double> loop(plant, c, options(0.1, 1.0));
+  SampledDataLoop<double> loop(plant, c, adastab::test::loop_options(0.1, 1.0));
   loop.add_state_reset(0.7, Vec::Constant(1, 5.0), "late")
       .add_state_reset(0.25, Vec::Constant(1, 3.0), "early")
       .add_state_reset(0.7, Vec::Constant(1, 4.0), "late, second");  // same time: insertion order
@@ -345,7 +339,7 @@ TEST(Loop, FinalPartialStepEndsExactlyAtEndTime) {
   LinearPlant<double> plant(scalar(-1), Mat::Zero(1, 1));
   plant.set_state(Vec::Ones(1));
   Ctrl c(0, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); });
-  SampledDataLoop<double> loop(plant, c, options(0.1, 1.025));
+  SampledDataLoop<double> loop(plant, c, adastab::test::loop_options(0.1, 1.025));
   EXPECT_EQ(loop.steps(), 11);
   const auto res = loop.run();
   ASSERT_EQ(res.record.size(), 12);
@@ -357,7 +351,7 @@ TEST(Loop, DivergenceStopsWithThePartialRecordAndAStatus) {
   LinearPlant<double> plant(scalar(5), scalar(1));  // unstable, positive feedback
   plant.set_state(Vec::Ones(1));
   Ctrl c = Ctrl::state_feedback(scalar(-1));
-  auto o = options(0.01, 100.0);
+  auto o = adastab::test::loop_options(0.01, 100.0);
   o.divergence_threshold = 1e3;
   const auto res = SampledDataLoop<double>(plant, c, o).run();
   EXPECT_EQ(res.status, SimulationStatus::Diverged);
@@ -403,7 +397,7 @@ TEST(Loop, FailuresStopWithAStatusAndKeepEveryFiniteRow) {
     FailingPlant plant(mode);
     plant.set_state(Vec::Ones(1));
     Ctrl c(0, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); });
-    const auto res = SampledDataLoop<double>(plant, c, options(0.1, 2.0)).run();
+    const auto res = SampledDataLoop<double>(plant, c, adastab::test::loop_options(0.1, 2.0)).run();
     EXPECT_EQ(res.status, status) << res.message;
     EXPECT_EQ(res.record.size(), 5);  // t = 0 .. 0.4; the step to 0.5 failed
     EXPECT_TRUE(res.record.table().allFinite());
@@ -417,7 +411,7 @@ TEST(Loop, FailuresStopWithAStatusAndKeepEveryFiniteRow) {
     if (in.time > 0.25) throw std::runtime_error("lost sensor");
     u.setZero();
   });
-  const auto res = SampledDataLoop<double>(plant, c, options(0.1, 1.0)).run();
+  const auto res = SampledDataLoop<double>(plant, c, adastab::test::loop_options(0.1, 1.0)).run();
   EXPECT_EQ(res.status, SimulationStatus::ControllerFailed);
   EXPECT_EQ(res.record.size(), 4);
   EXPECT_NE(res.message.find("lost sensor"), std::string::npos);
@@ -431,7 +425,7 @@ TEST(Loop, SteppingIsAllocationFree) {
   plant.set_state(Vec::Ones(40));
   const Mat K = 0.1 * adastab::test::random_gaussian<double>(20, 40, rng);
   Ctrl c = Ctrl::state_feedback(K);
-  auto o = options(0.01, 2.0);
+  auto o = adastab::test::loop_options(0.01, 2.0);
   o.state_noise_std = Vec::Constant(1, 1e-3);
   o.sensor_delay = true;
   SampledDataLoop<double> loop(plant, c, o);
@@ -458,7 +452,7 @@ TEST(Loop, BuildingSizedRunTiming) {
   LinearPlant<double> plant(sys.A, sys.B, Bz);
   plant.set_state(Vec::Zero(40));
   Ctrl c = Ctrl::state_feedback(Mat::Zero(20, 40));  // the open plant is stable; the gain product is still computed
-  SampledDataLoop<double> loop(plant, c, options(0.01, 50.0));
+  SampledDataLoop<double> loop(plant, c, adastab::test::loop_options(0.01, 50.0));
   loop.set_disturbance([](double t, Eigen::Ref<Vec> z) { z(0) = std::sin(7 * t); });
   const auto start = std::chrono::steady_clock::now();
   const auto res = loop.run();
@@ -474,42 +468,42 @@ TEST(Loop, SetupPreconditions) {
   using adastab::InvalidArgument;
   LinearPlant<double> plant(scalar(-1), scalar(1));
   Ctrl c(1, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); });
-  EXPECT_THROW(SampledDataLoop<double>(plant, c, options(0.0, 1.0)), InvalidArgument);
-  EXPECT_THROW(SampledDataLoop<double>(plant, c, options(-0.1, 1.0)), InvalidArgument);
-  EXPECT_THROW(SampledDataLoop<double>(plant, c, options(0.1, 0.0)), InvalidArgument);
-  auto o = options(0.1, 1.0);
+  EXPECT_THROW(SampledDataLoop<double>(plant, c, adastab::test::loop_options(0.0, 1.0)), InvalidArgument);
+  EXPECT_THROW(SampledDataLoop<double>(plant, c, adastab::test::loop_options(-0.1, 1.0)), InvalidArgument);
+  EXPECT_THROW(SampledDataLoop<double>(plant, c, adastab::test::loop_options(0.1, 0.0)), InvalidArgument);
+  auto o = adastab::test::loop_options(0.1, 1.0);
   o.u_min = Vec::Constant(1, 1.0), o.u_max = Vec::Constant(1, -1.0);
   EXPECT_THROW(SampledDataLoop<double>(plant, c, o), InvalidArgument);
-  o = options(0.1, 1.0);
+  o = adastab::test::loop_options(0.1, 1.0);
   o.u_max = Vec::Ones(2);
   EXPECT_THROW(SampledDataLoop<double>(plant, c, o), DimensionError);
-  o = options(0.1, 1.0);
+  o = adastab::test::loop_options(0.1, 1.0);
   o.state_noise_std = Vec::Ones(3);
   EXPECT_THROW(SampledDataLoop<double>(plant, c, o), DimensionError);
   o.state_noise_std = Vec::Constant(1, -1.0);
   EXPECT_THROW(SampledDataLoop<double>(plant, c, o), InvalidArgument);
-  o = options(0.1, 1.0);
+  o = adastab::test::loop_options(0.1, 1.0);
   o.Q = Mat::Identity(2, 2);
   EXPECT_THROW(SampledDataLoop<double>(plant, c, o), DimensionError);
-  o = options(0.1, 1.0);
+  o = adastab::test::loop_options(0.1, 1.0);
   o.Q = -Mat::Identity(1, 1);
   EXPECT_THROW(SampledDataLoop<double>(plant, c, o).run(), InvalidArgument);
-  o = options(0.1, 1.0);
+  o = adastab::test::loop_options(0.1, 1.0);
   o.divergence_threshold = 0;
   EXPECT_THROW(SampledDataLoop<double>(plant, c, o), InvalidArgument);
   Ctrl wrong_m(1, 2, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); });
-  EXPECT_THROW(SampledDataLoop<double>(plant, wrong_m, options(0.1, 1.0)), DimensionError);
+  EXPECT_THROW(SampledDataLoop<double>(plant, wrong_m, adastab::test::loop_options(0.1, 1.0)), DimensionError);
   Ctrl wrong_n(3, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); });
-  EXPECT_THROW(SampledDataLoop<double>(plant, wrong_n, options(0.1, 1.0)).run(), DimensionError);
+  EXPECT_THROW(SampledDataLoop<double>(plant, wrong_n, adastab::test::loop_options(0.1, 1.0)).run(), DimensionError);
   Ctrl needs_params(1, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); }, 0, 2);
-  EXPECT_THROW(SampledDataLoop<double>(plant, needs_params, options(0.1, 1.0)).run(), InvalidArgument);
+  EXPECT_THROW(SampledDataLoop<double>(plant, needs_params, adastab::test::loop_options(0.1, 1.0)).run(), InvalidArgument);
   Ctrl needs_dist(1, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); }, 2);
-  EXPECT_THROW(SampledDataLoop<double>(plant, needs_dist, options(0.1, 1.0)).run(), DimensionError);
+  EXPECT_THROW(SampledDataLoop<double>(plant, needs_dist, adastab::test::loop_options(0.1, 1.0)).run(), DimensionError);
   Ctrl needs_y(0, 1, [](const Input&, Eigen::Ref<Vec> u) { u.setZero(); }, 0, 0, 4);
-  EXPECT_THROW(SampledDataLoop<double>(plant, needs_y, options(0.1, 1.0)).run(), DimensionError);
+  EXPECT_THROW(SampledDataLoop<double>(plant, needs_y, adastab::test::loop_options(0.1, 1.0)).run(), DimensionError);
   LinearPlant<double> disturbed(scalar(-1), scalar(1), scalar(1));
-  EXPECT_THROW(SampledDataLoop<double>(disturbed, c, options(0.1, 1.0)).run(), InvalidArgument);
-  SampledDataLoop<double> loop(plant, c, options(0.1, 1.0));
+  EXPECT_THROW(SampledDataLoop<double>(disturbed, c, adastab::test::loop_options(0.1, 1.0)).run(), InvalidArgument);
+  SampledDataLoop<double> loop(plant, c, adastab::test::loop_options(0.1, 1.0));
   EXPECT_THROW(loop.add_state_reset(2.0, Vec::Ones(1)), InvalidArgument);
   EXPECT_THROW(loop.add_state_reset(0.5, Vec::Ones(2)), DimensionError);
   EXPECT_THROW(loop.add_state_reset(0.5, Vec::Constant(1, std::nan(""))), InvalidArgument);
